@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install example test derive clean
+.PHONY: install example test derive bench clean
 
 install: $(STAMP)
 
@@ -14,16 +14,18 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-# paper case 1 (REFERENCE section 4) on the bogie model, smooth guideway: HDF5 and PNG in out/
+# paper case 1 (REFERENCE section 4) on the bogie model with irregularities: HDF5 and PNG in out/
 example: $(STAMP)
-	$(VENV)/bin/maglev-sym run studies/paper_case1_guideway.toml --speed-kmh 30 --duration 30 \
-		--no-irregularities -o out/paper_case1_bogie_smooth.h5 --png out/paper_case1_bogie_smooth.png
+	$(VENV)/bin/maglev-sym run studies/paper_case1.toml -o out/paper_case1_bogie.h5 --png out/paper_case1_bogie.png
 
 test: $(STAMP)
-	$(PY) -m pytest -q
+	OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -q
 
 derive: $(STAMP)
 	$(PY) -m derive
+
+bench: $(STAMP)
+	$(PY) -m bench
 
 
 clean:

@@ -3,7 +3,20 @@
 The pipeline is visible in the sub-packages:
   symbolic/   SymPy kernels (rotations, markers) and their conversion to CasADi
   multibody/  the system description (data) and the formulation that turns it into a DAE
+  magnet/     magnet forces, gap kinematics (paper Eq. 5-9), gap control
+  guideway/   alignment, irregularities, the track lookup exported to CasADi
   codegen/    C generation, compilation, manifest and hash checks
   runner/     IDAS integration and the result object
+  vehicle/    the vehicle builder, its DAE, run configs and single runs
+  store/      HDF5 run files;  report/  plots and summaries;  ride/  ride-quality indices
+  batch/      studies on Dask (sweeps, Monte Carlo, tolerance search)
 """
+import os
+
+# The linear algebra here is many small solves; a multi-threaded BLAS on this project's 2-core
+# machines made a 111x111 solve take 10-110 ms instead of 0.2 ms (threads fighting the integrator
+# and the batch workers). Set before numpy loads; an explicit user setting wins.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 __version__ = "0.1.0"

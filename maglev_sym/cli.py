@@ -1,60 +1,57 @@
 """maglev-sym: command-line entry point.
 
-    maglev-sym run GUIDEWAY.toml --speed-kmh 30 --duration 30 -o OUT.h5 [--no-irregularities] [--png OUT.png]
+    maglev-sym run CONFIG.toml -o OUT.h5 [--set run.irregularities=false ...] [--png OUT.png]
     maglev-sym plot OUT.h5 [OUT2.h5 ...] -o OUT.png
+    maglev-sym batch STUDY.toml [--out DIR] [--workers N] [--scheduler ADDRESS]
+    maglev-sym tolerance STUDY.toml [--out DIR] [--workers N] [--scheduler ADDRESS]
 
-``run`` runs the bogie model (paper Fig. 2) over the guideway at a constant speed from its static
-equilibrium, with a progress display, and writes one HDF5 file (store/hdf5.py); it stops, marks the
-file failed and keeps the data when a vertical gap closes below the skid clearance or a lateral offset
-passes the limit.
+``run`` runs one configured simulation (vehicle/config.py documents the file) from the vehicle's
+static equilibrium, with a progress display, and writes one HDF5 file (store/hdf5.py); it stops,
+marks the file failed and keeps the data when a vertical gap closes below the skid clearance or a
+lateral offset passes the limit. ``--set PATH=VALUE`` overrides any config value (VALUE in TOML
+syntax; a bare word is a string). Exit status: 0 ok, 1 the run failed, 2 invalid input.
+
+``batch`` runs a study file (batch/study.py) on Dask: one run file per run in DIR/runs, the index in
+DIR/index.h5; run again to resume. ``tolerance`` runs the guideway-tolerance search of a study's
+[tolerance] table (batch/tolerance.py) and writes DIR/tolerance.md and .png. Exit status: 0 done
+(failed runs are results), 1 some runs raised errors, 2 invalid input.
 """
 from __future__ import annotations
 
 import argparse
 import sys
+import tomllib
 from pathlib import Path
-
-import numpy as np
-import tomli_w
 
 from .validation import ConfigError
 
 
-def _stop(skid: float, lateral: float):
-    def stop(t, outputs):
-        c, d = outputs["magnet_vertical"], np.abs(outputs["magnet_lateral"])
-        bad = np.flatnonzero((c.min(axis=1) < skid) | (d.max(axis=1) > lateral))
-        if bad.size:
-            k = int(bad[0])
-            what = (f"vertical gap {c[k].min() * 1e3:.2f} mm below the skid clearance {skid * 1e3:.1f} mm"
-                    if c[k].min() < skid else f"lateral offset {d[k].max() * 1e3:.2f} mm beyond {lateral * 1e3:.1f} mm")
-            return k, f"{what} at t = {t[k]:.3f} s"
-        return None
-    return stop
+def parse_overrides(items) -> dict:
+    out = {}
+    for item in items or ():
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError("--set", f"expected PATH=VALUE, got {item!r}")
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text
+        out[key.strip()] = value
+    return out
 
 
 def cmd_run(a) -> int:
-    from .guideway import load_guideway
     from .report.plots import plot_runs
     from .report.progress import RunProgress
-    from .runner import simulate
-    from .store import write_run
-    from .vehicle.record import to_record
-    from .vehicle.setup import prepare
-    for name, val, lo, hi in (("--speed-kmh", a.speed_kmh, 1.0, 600.0), ("--duration", a.duration, 0.01, 3600.0),
-                              ("--dt", a.dt, 1e-4, 1.0)):
-        if not (np.isfinite(val) and lo <= val <= hi):
-            raise ConfigError(name, f"{val!r} is out of range; allowed range [{lo:g}, {hi:g}]")
-    guideway = load_guideway(a.guideway, irregularities=not a.no_irregularities)
-    sim = prepare(guideway, a.speed_kmh / 3.6, start=a.start)
-    config = {"run": {"guideway": str(a.guideway), "speed_kmh": a.speed_kmh, "duration": a.duration, "dt": a.dt,
-                      "start": a.start, "irregularities": not a.no_irregularities, "model": "bogie"},
-              "guideway": guideway.definition}
+    from .vehicle.config import load_config
+    from .vehicle.run import run
+    cfg = load_config(a.config, parse_overrides(a.set))
     with RunProgress(desc=Path(a.output).name) as bar:
-        res = simulate(sim.compiled, a.duration, a.dt, sim.x0, sim.p, z0=sim.z0, progress=bar.update,
-                       options={"reltol": 1e-6, "abstol": 1e-8}, stop=_stop(0.002, 0.010))
-    out = write_run(a.output, to_record(sim, res, tomli_w.dumps(config)))
-    print(f"{out}: {res.status}; {res.t[-1]:.2f} s simulated in {res.stats['wall_time_s']:.1f} s wall")
+        out, res = run(cfg, a.output, progress=bar.update)
+    n_states = len(res.x_names) + len(res.z_names)
+    print(f"{out}: {res.status}; {res.t[-1]:.2f} s simulated in {res.stats['wall_time_s']:.1f} s wall "
+          f"({len(res.x_names)} differential + {len(res.z_names)} algebraic = {n_states} states, "
+          f"{res.stats['n_steps']} steps)")
     if a.png:
         print(plot_runs([out], a.png))
     return 0 if res.ok else 1
@@ -69,21 +66,19 @@ def cmd_plot(a) -> int:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="maglev-sym", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
-    r = sub.add_parser("run", help="run the bogie model over a guideway")
-    r.add_argument("guideway", type=Path)
-    r.add_argument("--speed-kmh", type=float, required=True)
-    r.add_argument("--duration", type=float, required=True)
-    r.add_argument("--dt", type=float, default=0.01)
-    r.add_argument("--start", type=float, default=20.0, help="starting station [m]")
-    r.add_argument("--no-irregularities", action="store_true")
+    r = sub.add_parser("run", help="run one configured simulation (vehicle over a guideway)")
+    r.add_argument("config", type=Path)
     r.add_argument("-o", "--output", type=Path, required=True)
+    r.add_argument("--set", action="append", metavar="PATH=VALUE", help="override a config value, e.g. run.model=car")
     r.add_argument("--png", type=Path)
     p = sub.add_parser("plot", help="plot gaps, currents and car-body accelerations of run files")
     p.add_argument("files", nargs="+", type=Path)
     p.add_argument("-o", "--output", type=Path, required=True)
+    from .batch.commands import add_parsers, batch, tolerance
+    add_parsers(sub)
     a = ap.parse_args(argv)
     try:
-        return cmd_run(a) if a.cmd == "run" else cmd_plot(a)
+        return {"run": cmd_run, "plot": cmd_plot, "batch": batch, "tolerance": tolerance}[a.cmd](a)
     except (ConfigError, FileNotFoundError, KeyError, ValueError) as err:
         print(f"maglev-sym: error: {err}", file=sys.stderr)
         return 2

@@ -52,12 +52,12 @@ def test_summary_against_numpy(tmp_path):
     run = synthetic_run(seed=11)
     s = summary(write_run(tmp_path / "r.h5", run))
     lat, vert, cur = run.gaps["lateral"], run.gaps["vertical"], run.magnets["current"]
-    acc = run.bodies["car"]["acceleration"]
+    acc = run.bodies["car"]["specific_force"]
     assert s["peak_lateral_gap"] == np.abs(lat).max()
     assert s["min_vertical_gap"] == vert.min() and s["max_vertical_gap"] == vert.max()
     assert s["peak_current"] == np.abs(cur).max()
     assert s["peak_car_lateral_acceleration"] == np.abs(acc[:, 1]).max()
-    assert s["peak_car_vertical_acceleration"] == np.abs(acc[:, 2]).max()
+    assert s["peak_car_vertical_acceleration"] == np.abs(acc[:, 2] - 9.80665).max()
     assert s["status"] == "ok" and s["t_end"] == 4.0 and s["car_body"] == "car"
 
 
@@ -65,6 +65,6 @@ def test_summary_car_body_choice(tmp_path):
     run = synthetic_run(bodies=("bogie1_left", "car_body", "car_rear"))
     s = summary(write_run(tmp_path / "r.h5", run))
     assert s["car_body"] == "car_body"
-    assert s["peak_car_lateral_acceleration"] == np.abs(run.bodies["car_body"]["acceleration"][:, 1]).max()
+    assert s["peak_car_lateral_acceleration"] == np.abs(run.bodies["car_body"]["specific_force"][:, 1]).max()
     s = summary(write_run(tmp_path / "n.h5", synthetic_run(bodies=("bogie1_left",))))
     assert s["car_body"] is None and math.isnan(s["peak_car_lateral_acceleration"])

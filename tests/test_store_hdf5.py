@@ -36,7 +36,8 @@ def synthetic_run(n_t=401, n_m=8, seed=1, status="ok", t_end=4.0, bodies=("car",
     for b in bodies:
         e = rng.standard_normal((n_t, 4))
         bod[b] = {"position": vec(3), "euler": e / np.linalg.norm(e, axis=1, keepdims=True), "velocity": vec(3),
-                  "angular_velocity": vec(3), "acceleration": vec(3) * [0.1, 0.6, 0.3]}
+                  "angular_velocity": vec(3), "acceleration": vec(3) * [0.1, 0.6, 0.3],
+                  "specific_force": vec(3) * [0.1, 0.6, 0.3] + [0.0, 0.0, 9.80665]}
     s = np.linspace(0.0, 200.0, 801)
     return RunRecord(
         time=t,
@@ -82,7 +83,8 @@ EXPECTED_UNITS = {
     "time": "s", "gaps/vertical": "m", "gaps/lateral": "m", "gaps/vertical_rate": "m/s", "gaps/lateral_rate": "m/s",
     "magnets/current": "A", "magnets/voltage": "V", "magnets/lift": "N", "magnets/guidance": "N", "magnets/names": "1",
     **{f"bodies/{b}/{k}": u for b in ("car", "bogie1_left") for k, u in
-       (("position", "m"), ("euler", "1"), ("velocity", "m/s"), ("angular_velocity", "rad/s"), ("acceleration", "m/s^2"))},
+       (("position", "m"), ("euler", "1"), ("velocity", "m/s"), ("angular_velocity", "rad/s"), ("acceleration", "m/s^2"),
+        ("specific_force", "m/s^2"))},
     "guideway/s": "m", "guideway/alignment/x": "m", "guideway/alignment/y": "m", "guideway/alignment/heading": "rad",
     "guideway/alignment/curvature": "1/m", "guideway/alignment/cant": "rad", "guideway/irregularity/fy_left": "m",
     "guideway/irregularity/fz_left": "m",

@@ -14,10 +14,9 @@ STUDY = "studies/paper_case1_guideway.toml"
 
 
 @pytest.fixture(scope="module")
-def sim(tmp_path_factory):
+def sim():
     guideway = load_guideway(STUDY, irregularities=False)
-    return prepare(guideway, 30 / 3.6, start=20.0, directory=tmp_path_factory.mktemp("gen") / "bogie",
-                   log=lambda *_: None)
+    return prepare(guideway, 30 / 3.6, start=20.0, log=lambda *_: None)
 
 
 def test_equilibrium_current_is_the_operating_point(sim):

@@ -2,6 +2,9 @@
 
 Layout of one model under a directory (``generated/<model>/``):
   <model>.c        the C of every Function (committed: a newcomer needs no ``make derive``)
+  <model>_cold.c   optional: the rarely called Functions (a vehicle's Jacobian, called about once per
+                   30-100 steps yet ~85% of its C), compiled at -O0: gcc time grows steeply with
+                   the optimisation level on large flat functions, run time of a cold function hardly matters
   manifest.json    names and sizes of states, algebraic variables and parameters, the input hash,
                    tool versions, the C file's sha256 (committed)
   build/<model>.so compiled on first load from the C, keyed by the C's sha256 (not committed:
@@ -24,7 +27,8 @@ from pathlib import Path
 import casadi as ca
 
 # -O1: the generated C of a vehicle is large and flat; -O2 costs several times the compile time
-CFLAGS = ("-O1", "-fPIC", "-shared")
+CFLAGS = ("-O1", "-fPIC")
+COLD_CFLAGS = ("-O0", "-fPIC")
 
 
 class StaleLibraryError(RuntimeError):
@@ -35,8 +39,9 @@ def sha256_file(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def write_c(name: str, functions: list[ca.Function], directory: Path, manifest: dict) -> Path:
-    """Write ``<name>.c`` holding ``functions`` and ``manifest.json`` into ``directory``.
+def write_c(name: str, functions: list[ca.Function], directory: Path, manifest: dict, cold: tuple[str, ...] = ()) -> Path:
+    """Write ``<name>.c`` holding ``functions`` and ``manifest.json`` into ``directory``; the
+    functions named in ``cold`` go to ``<name>_cold.c`` instead (compiled at -O0).
 
     Writing goes through a temporary directory and a rename, so an interrupted derive never leaves
     a C file without its matching manifest.
@@ -46,13 +51,23 @@ def write_c(name: str, functions: list[ca.Function], directory: Path, manifest: 
     tmp = Path(tempfile.mkdtemp(prefix=f".{name}-", dir=directory.parent))
     tmp.chmod(0o755)
     try:
-        cg = ca.CodeGenerator(f"{name}.c", {"with_header": False, "verbose": False})
-        for f in functions:
-            cg.add(f)
-        cg.generate(str(tmp) + os.sep)
-        c_path = tmp / f"{name}.c"
+        units = {name: [f for f in functions if f.name() not in cold],
+                 f"{name}_cold": [f for f in functions if f.name() in cold]}
+        files = {}
+        for unit, fs in units.items():
+            if not fs:
+                continue
+            cg = ca.CodeGenerator(f"{unit}.c", {"with_header": False, "verbose": False})
+            for f in fs:
+                cg.add(f)
+            cg.generate(str(tmp) + os.sep)
+            files[unit] = tmp / f"{unit}.c"
+        c_path = files[name]
         manifest = dict(manifest, name=name, c_file=c_path.name, c_sha256=sha256_file(c_path),
-                        c_bytes=c_path.stat().st_size, functions=[f.name() for f in functions])
+                        c_bytes=sum(p.stat().st_size for p in files.values()), functions=[f.name() for f in functions])
+        if f"{name}_cold" in files:
+            cold_path = files[f"{name}_cold"]
+            manifest |= {"cold_file": cold_path.name, "cold_sha256": sha256_file(cold_path)}
         (tmp / "manifest.json").write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
         if directory.exists():
             shutil.rmtree(directory)
@@ -63,17 +78,32 @@ def write_c(name: str, functions: list[ca.Function], directory: Path, manifest: 
     return directory / f"{name}.c"
 
 
-def compile_c(c_path: Path, so_path: Path, cflags: tuple[str, ...] = CFLAGS) -> Path:
-    """Compile one generated C file to a shared library (atomically: build to a temp name, rename)."""
+def _cc(args, what):
+    proc = subprocess.run([os.environ.get("CC", "gcc"), *args], capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"compiling {what} failed:\n{proc.stderr[-4000:]}")
+
+
+def compile_c(c_path: Path, so_path: Path, cflags: tuple[str, ...] = CFLAGS, cold_path: Path | None = None) -> Path:
+    """Compile generated C (and its cold part at -O0) to one shared library, atomically (build to a
+    temporary name, rename). One library: CasADi finds a DAE's ``jac_dae`` beside its ``dae``."""
     so_path = Path(so_path)
     so_path.parent.mkdir(parents=True, exist_ok=True)
     tmp = so_path.with_name(f".{so_path.name}.{os.getpid()}.tmp")
-    cc = os.environ.get("CC", "gcc")
-    proc = subprocess.run([cc, *cflags, str(c_path), "-o", str(tmp), "-lm"], capture_output=True, text=True)
-    if proc.returncode != 0:
+    objects = []
+    try:
+        for src, flags in ((c_path, cflags), (cold_path, COLD_CFLAGS)):
+            if src is None:
+                continue
+            obj = so_path.with_name(f".{Path(src).stem}.{os.getpid()}.o")
+            objects.append(obj)
+            _cc([*flags, "-c", str(src), "-o", str(obj)], src)
+        _cc(["-shared", *map(str, objects), "-o", str(tmp), "-lm"], so_path)
+        tmp.replace(so_path)
+    finally:
         tmp.unlink(missing_ok=True)
-        raise RuntimeError(f"compiling {c_path} failed:\n{proc.stderr[-4000:]}")
-    tmp.replace(so_path)
+        for obj in objects:
+            obj.unlink(missing_ok=True)
     return so_path
 
 
@@ -88,6 +118,8 @@ class GeneratedLibrary:
         self.manifest = json.loads(path.read_text())
         self.name = self.manifest["name"]
         self.c_path = self.directory / self.manifest["c_file"]
+        cold = self.manifest.get("cold_file")
+        self.cold_path = self.directory / cold if cold else None
 
     def check_hash(self, expected: str) -> None:
         found = self.manifest.get("hash")
@@ -100,16 +132,18 @@ class GeneratedLibrary:
 
     @property
     def so_path(self) -> Path:
-        return self.directory / "build" / f"{self.name}-{self.manifest['c_sha256'][:16]}.so"
+        key = hashlib.sha256((self.manifest["c_sha256"] + self.manifest.get("cold_sha256", "")).encode()).hexdigest()
+        return self.directory / "build" / f"{self.name}-{key[:16]}.so"
 
     def shared_library(self) -> Path:
         """The compiled library, compiling it first if the C has no matching build yet."""
-        if sha256_file(self.c_path) != self.manifest["c_sha256"]:
-            raise StaleLibraryError(f"{self.c_path} does not match its manifest (edited by hand?); run `make derive`")
+        for path, key in ((self.c_path, "c_sha256"), (self.cold_path, "cold_sha256")):
+            if path is not None and sha256_file(path) != self.manifest[key]:
+                raise StaleLibraryError(f"{path} does not match its manifest (edited by hand?); run `make derive`")
         if not self.so_path.exists():
             for old in self.so_path.parent.glob(f"{self.name}-*.so"):
                 old.unlink(missing_ok=True)
-            compile_c(self.c_path, self.so_path)
+            compile_c(self.c_path, self.so_path, cold_path=self.cold_path)
         return self.so_path
 
     def function(self, name: str) -> ca.Function:

@@ -7,6 +7,7 @@ A model's library holds three Functions:
 """
 from __future__ import annotations
 
+import json
 import os
 import time
 from dataclasses import dataclass
@@ -69,6 +70,7 @@ class ModelRecipe:
     structure: dict
     packages: tuple[str, ...]
     build_dae: object
+    cold: tuple[str, ...] = ()   # functions compiled at -O0 (library.write_c)
 
     @property
     def hash(self) -> str:
@@ -91,10 +93,10 @@ def generate(recipe: ModelRecipe, directory: Path | None = None, log=print) -> P
         "meta": dae.meta,
         "versions": {"casadi": ca.__version__, "sympy": __import__("sympy").__version__},
     }
-    c_path = write_c(recipe.name, functions, directory, manifest)
+    c_path = write_c(recipe.name, functions, directory, manifest, cold=recipe.cold)
     t2 = time.perf_counter()
     log(f"{recipe.name}: derived in {t1 - t0:.1f} s, C written in {t2 - t1:.1f} s, "
-        f"{c_path.stat().st_size / 1e6:.2f} MB ({len(dae.x_names)} states, {len(dae.z_names)} algebraic, "
+        f"{json.loads((c_path.parent / 'manifest.json').read_text())['c_bytes'] / 1e6:.2f} MB ({len(dae.x_names)} states, {len(dae.z_names)} algebraic, "
         f"{len(dae.p_names)} parameters)")
     return directory
 

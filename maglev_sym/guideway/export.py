@@ -154,9 +154,10 @@ class TrackExport:
         return j.grade0 * s + ramp_integral(u, j.blend) @ j.dgrade
 
     # ---- CasADi ----------------------------------------------------------------------------------
-    def _seg(self, P, name):
+    def _seg(self, P, name, base=0):
         f = self.fields[name]
-        return P[f.offset] if f.size == 1 else P[f.offset:f.offset + f.size]
+        o = base + f.offset
+        return P[o] if f.size == 1 else P[o:o + f.size]
 
     @staticmethod
     def _ramp(u, blend):
@@ -175,35 +176,41 @@ class TrackExport:
         after = 0.5 * ca.fmax(u, 0) ** 2 + blend**2 / 40 * (u > 0)
         return ca.if_else(inside, bl**2 * (t**4 / 4 - t**5 / 10), after)
 
-    def _spline(self, s, P, grid, names):
+    def _spline(self, s, P, grid, names, base=0):
         """Uniform cubic B-spline values of several channels at s (spline.py), gather by MX index."""
         x = (s - grid.s0) / grid.h
         i = ca.fmin(ca.fmax(ca.floor(x), 0), grid.n_coef - 4)
         B = basis(x - i)
         out = []
         for name in names:
-            off = self.fields[name].offset
+            off = base + self.fields[name].offset
             out.append(sum(P[off + i + k] * B[k] for k in range(4)))
         return ca.vertcat(*out)
 
-    def expressions(self, s: ca.MX, P: ca.MX) -> dict[str, ca.MX]:
-        """The output expressions in terms of given MX s (scalar symbol) and P."""
-        u = s - self._seg(P, "joint_s")
+    def expressions(self, s: ca.MX, P: ca.MX, base: int = 0) -> dict[str, ca.MX]:
+        """The output expressions in terms of given MX s (scalar symbol) and P.
+
+        ``base``: P is a longer vector holding the track data from entry ``base`` on (a model's whole
+        parameter vector). Indexing it in place matters: slicing the tail out first copies all
+        ~37 000 numbers on every evaluation (about half of the bogie model's residual time).
+        """
+        _seg = lambda P, name: self._seg(P, name, base)  # noqa: E731
+        u = s - _seg(P, "joint_s")
         up = ca.fmax(u, 0)
-        phi = self._seg(P, "heading0") + ca.dot(self._seg(P, "joint_dkappa"), up**2 / 2)
-        rmp = self._ramp(u, self._seg(P, "ramp_blend"))
-        beta = ca.dot(self._seg(P, "joint_dcant"), rmp)
-        theta = -(self._seg(P, "grade0") + ca.dot(self._seg(P, "joint_dgrade"), rmp))
+        phi = _seg(P, "heading0") + ca.dot(_seg(P, "joint_dkappa"), up**2 / 2)
+        rmp = self._ramp(u, _seg(P, "ramp_blend"))
+        beta = ca.dot(_seg(P, "joint_dcant"), rmp)
+        theta = -(_seg(P, "grade0") + ca.dot(_seg(P, "joint_dgrade"), rmp))
         cz, sz, cy, sy, cx, sx = ca.cos(phi), ca.sin(phi), ca.cos(theta), ca.sin(theta), ca.cos(beta), ca.sin(beta)
         Rz = ca.vertcat(ca.horzcat(cz, -sz, 0), ca.horzcat(sz, cz, 0), ca.horzcat(0, 0, 1))
         Ry = ca.vertcat(ca.horzcat(cy, 0, sy), ca.horzcat(0, 1, 0), ca.horzcat(-sy, 0, cy))
         Rx = ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, cx, -sx), ca.horzcat(0, sx, cx))
         R = ca.mtimes([Rz, Ry, Rx])
-        blend, dgrade = self._seg(P, "ramp_blend"), self._seg(P, "joint_dgrade")
-        z_small = self._seg(P, "grade0") * s + ca.dot(dgrade, self._ramp_integral(u, blend))
-        r = self._spline(s, P, self.grid_a, POSITION_FIELDS) + ca.vertcat(0, 0, z_small)
-        irr = self._spline(s, P, self.grid_i, RAIL_CHANNELS)
-        g2, h = self._seg(P, "gauge") / 2, self._seg(P, "rail_height")
+        blend, dgrade = _seg(P, "ramp_blend"), _seg(P, "joint_dgrade")
+        z_small = _seg(P, "grade0") * s + ca.dot(dgrade, self._ramp_integral(u, blend))
+        r = self._spline(s, P, self.grid_a, POSITION_FIELDS, base) + ca.vertcat(0, 0, z_small)
+        irr = self._spline(s, P, self.grid_i, RAIL_CHANNELS, base)
+        g2, h = _seg(P, "gauge") / 2, _seg(P, "rail_height")
         rail = ca.vertcat(ca.horzcat(0, 0), ca.horzcat(g2, -g2), ca.horzcat(h, h))
         dR = ca.reshape(ca.jacobian(ca.vec(R), s), 3, 3)
         return {"r": r, "R": R, "dr": ca.jacobian(r, s), "dR": dR, "irr": irr,

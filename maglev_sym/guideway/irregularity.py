@@ -13,6 +13,7 @@ Per cycle: S_n(n) = 2 pi S(2 pi n) with n in cycle/m, S_n in m^2/(cycle/m).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -296,31 +297,71 @@ class CompositeProfile(Profile):
 RAIL_CHANNELS = ("fy_left", "fz_left", "fy_right", "fz_right")
 
 
+def fade_window(s, start: float, length: float, der: int = 0) -> np.ndarray:
+    """Quintic smoothstep 0 -> 1 over [start, start + length] (C2, so the rail stays C2 in s).
+
+    Why: a run starts from the static equilibrium on the nominal rail; irregularities present under
+    the magnets at t = 0 would start it off equilibrium (issue 5: the gap closed at once). Fading
+    them in ahead of the vehicle lets it meet them as it would from a long run-up.
+    """
+    s = np.atleast_1d(np.asarray(s, dtype=float))
+    if length <= 0:
+        return (s >= start).astype(float) if der == 0 else np.zeros_like(s)
+    u = np.clip((s - start) / length, 0.0, 1.0)
+    if der == 0:
+        return u ** 3 * (10 - 15 * u + 6 * u * u)
+    return 30 * u * u * (1 - u) ** 2 / length
+
+
 @dataclass
 class Irregularities:
-    """The four rail profiles (REFERENCE §7; paper Sec. 2.3) and one overall amplitude scale."""
+    """The four rail profiles (REFERENCE §7; paper Sec. 2.3), one overall amplitude scale and an
+    optional fade-in ``fade = (start, length)`` (``fade_window``) applied to all four."""
     fy_left: Profile | None = None
     fz_left: Profile | None = None
     fy_right: Profile | None = None
     fz_right: Profile | None = None
     scale: float = 1.0
+    fade: tuple | None = None
 
     def profiles(self):
         return [getattr(self, c) for c in RAIL_CHANNELS]
 
-    def evaluate(self, s, der: int = 0) -> np.ndarray:
-        """(n, 4): fy_left, fz_left, fy_right, fz_right (der = 1: their d/ds)."""
-        s = np.atleast_1d(np.asarray(s, dtype=float))
+    def faded(self, start: float, length: float) -> "Irregularities":
+        """The same profiles, zero before ``start`` and fully present after ``start + length``."""
+        return dataclasses.replace(self, fade=(float(start), float(length)))
+
+    def _raw(self, s, der):
         cols = [np.zeros_like(s) if p is None else p.evaluate(s, der) for p in self.profiles()]
         return self.scale * np.stack(cols, -1)
 
+    def evaluate(self, s, der: int = 0) -> np.ndarray:
+        """(n, 4): fy_left, fz_left, fy_right, fz_right (der = 1: their d/ds)."""
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        if der not in (0, 1):
+            raise ValueError(f"der must be 0 or 1, got {der!r}")
+        f = self._raw(s, der)
+        if self.fade is None:
+            return f
+        w = fade_window(s, *self.fade)[:, None]
+        if der == 0:
+            return w * f
+        return w * f + fade_window(s, *self.fade, der=1)[:, None] * self._raw(s, 0)
+
     def sample_uniform(self, s0, h, n, der=0) -> np.ndarray:
-        cols = []
-        for p in self.profiles():
-            if p is None:
-                cols.append(np.zeros(n))
-            elif hasattr(p, "sample_uniform"):
-                cols.append(p.sample_uniform(s0, h, n, der))
-            else:
-                cols.append(p.evaluate(s0 + h * np.arange(n), der))
-        return self.scale * np.stack(cols, -1)
+        """evaluate() on the grid s0 + h k, k < n, through the profiles' fast uniform samplers."""
+        def raw(d):
+            cols = []
+            for p in self.profiles():
+                if p is None:
+                    cols.append(np.zeros(n))
+                elif hasattr(p, "sample_uniform"):
+                    cols.append(p.sample_uniform(s0, h, n, d))
+                else:
+                    cols.append(p.evaluate(s0 + h * np.arange(n), d))
+            return self.scale * np.stack(cols, -1)
+        if self.fade is None:
+            return raw(der)
+        s = s0 + h * np.arange(n)
+        w = fade_window(s, *self.fade)[:, None]
+        return w * raw(0) if der == 0 else w * raw(1) + fade_window(s, *self.fade, der=1)[:, None] * raw(0)

@@ -4,7 +4,8 @@
   lateral       lateral air-gap offsets [mm] with the allowable offset +-10 mm dashed (paper Fig. 6-7)
   vertical      vertical air gaps [mm] with the skid clearance 2 mm dashed
   current       coil currents [A]
-  acceleration  car-body lateral and vertical acceleration [m/s^2]
+  acceleration  car-body lateral and vertical acceleration felt (specific force, body frame; vertical
+                less 1 g) [m/s^2]
 Colours tell magnets apart (the same magnet name has the same colour in every file), line styles tell
 files apart. A failed run is labelled "(failed at t = ...)" and its lines end in an x.
 """
@@ -19,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 from matplotlib.lines import Line2D
 
+from ..magnet.operating_point import G
 from ..store.hdf5 import read_run
 from .summary import car_body_name, failure_time, summary
 
@@ -94,7 +96,7 @@ def plot_runs(paths, out_png, labels=None, *, magnets=None, panels=PANELS, later
             if car is None:
                 file_handles[-1].set_label(file_handles[-1].get_label() + " [no car body]")
             else:
-                acc = run.bodies[car]["acceleration"]
+                acc = run.bodies[car]["specific_force"] - [0.0, 0.0, G]
                 axes["acceleration"].plot(run.time, acc[:, 1], ls=style, lw=1.0, color="tab:blue", **end)
                 axes["acceleration"].plot(run.time, acc[:, 2], ls=style, lw=1.0, color="tab:red", **end)
 
@@ -118,7 +120,7 @@ def plot_runs(paths, out_png, labels=None, *, magnets=None, panels=PANELS, later
         axes["current"].set_ylabel("current [A]")
     if "acceleration" in axes:
         ax = axes["acceleration"]
-        ax.set_ylabel("car body acc. [m/s²]")
+        ax.set_ylabel("car body acc. felt [m/s²]")
     for ax in axes.values():
         ax.grid(alpha=0.3)
     axes[panels[-1]].set_xlabel("time [s]")

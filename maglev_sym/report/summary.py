@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..magnet.operating_point import G
 from ..store.hdf5 import read_run
 
 __all__ = ["car_body_name", "failure_time", "summary"]
@@ -31,15 +32,17 @@ def summary(path) -> dict:
     min_vertical_gap      m      min over time and magnets of the vertical air gap
     max_vertical_gap      m      max over time and magnets of the vertical air gap
     peak_current          A      max over time and magnets of |coil current|
-    peak_car_lateral_acceleration   m/s^2   max |acceleration[:, 1]| of the car body (NaN without one)
-    peak_car_vertical_acceleration  m/s^2   max |acceleration[:, 2]| of the car body (NaN without one)
+    peak_car_lateral_acceleration   m/s^2   max |specific_force[:, 1]| of the car body (NaN without one):
+                                            the lateral acceleration a passenger feels, body frame
+    peak_car_vertical_acceleration  m/s^2   max |specific_force[:, 2] - g| of the car body (NaN without
+                                            one): the vertical acceleration felt beyond 1 g
     status, t_end (s, last stored time), car_body (its name or None), path.
 
     NaN in the data propagates (a NaN peak means the run produced NaN, not that it was skipped).
     """
     run = read_run(path)
     car = car_body_name(run.bodies)
-    acc = run.bodies[car]["acceleration"] if car is not None else None
+    acc = run.bodies[car]["specific_force"] - [0.0, 0.0, G] if car is not None else None
     return {
         "path": str(Path(path)),
         "status": run.status,

@@ -17,26 +17,29 @@ import numpy as np
 from .initial import consistent_state
 from .result import Result
 
-# linear_solver csparse (sparse direct LU): with a compiled DAE the default linear-solver path made
-#   IDAS take ~40x more steps (error-test failures) on the double pendulum; csparse matches the SX oracle.
+# linear_solver: a sparse direct solver is essential: with a compiled DAE the default linear-solver
+#   path made IDAS take ~40x more steps (error-test failures) on the double pendulum. CasADi's own
+#   sparse QR ("qr") rather than "csparse" (LU): same steps, but on the 4-bogie car (995 unknowns)
+#   csparse's factors fill in (about 1.4 ms per Newton solve); through paper case 1's clothoid
+#   6 s of car took 23.2 s wall with csparse and 5.5 s with qr (bogie model: equal within noise).
 # suppress_algebraic: z = (accelerations, multipliers) follow from x (index 1), so they are left out
 #   of the local error test; included, they caused bursts of ~20 000 error-test failures a second.
-DEFAULTS = {"reltol": 1e-8, "abstol": 1e-10, "max_num_steps": 100000, "linear_solver": "csparse",
+DEFAULTS = {"reltol": 1e-8, "abstol": 1e-10, "max_num_steps": 100000, "linear_solver": "qr",
             "suppress_algebraic": True}
 
 
 def _evaluate_outputs(model, t, x, z, p):
     n = len(t)
-    if n == 0:
-        return {k: np.zeros((0,) + tuple(model.manifest["outputs"][k])) for k in model.output_names}
-    fmap = model.outputs.map(n)
-    res = fmap(t=t.reshape(1, -1), x=x.T, z=z.T, p=np.tile(p.reshape(-1, 1), (1, n)))
+    shapes = model.manifest["outputs"]
+    # a plain loop: building Function.map of the external costs ~1 s, and tiling p would copy the
+    # ~37 000 track numbers per point; one call costs ~0.15 ms on the bogie model
+    P = ca.DM(p)
+    rows = [model.outputs(t=t[k], x=x[k], z=z[k], p=P) for k in range(n)]
     out = {}
     for k in model.output_names:
-        rows, cols = model.manifest["outputs"][k]
-        arr = np.asarray(res[k])  # (rows, cols * n)
-        out[k] = arr.reshape(rows, n, cols).transpose(1, 0, 2).squeeze(-1) if cols == 1 else \
-            arr.reshape(rows, n, cols).transpose(1, 0, 2)
+        r, c = shapes[k]
+        arr = np.array([np.asarray(row[k]) for row in rows], dtype=float).reshape((n, r, c))
+        out[k] = arr[:, :, 0] if c == 1 else arr
     return out
 
 
@@ -56,15 +59,21 @@ def simulate(model, t_end: float, dt_out: float, x0=None, p=None, *, t0: float =
     grid = t0 + dt_out * np.arange(int(round((t_end - t0) / dt_out)) + 1)
     wall0 = time.perf_counter()
     x, z = consistent_state(model, t0, x0, p, z0)
+    P = ca.DM(p)
     ts, xs, zs = [grid[:1]], [x[None, :]], [z[None, :]]
     stats = {"n_steps": 0, "n_res_evals": 0, "n_jac_evals": 0, "chunks": 0}
     status = "ok"
     i = 0
     while i < len(grid) - 1:
         seg = grid[i:i + chunk + 1]
-        F = ca.integrator("sim", "idas", model.dae, float(seg[0]), seg[1:].tolist(), opts)
+        # (x, z) are consistent (initial.py at the start, IDAS's own solution after), so IDACalcIC is
+        # skipped and IDAS gets x' = ode(t, x, z): on stiff vehicle and rig models IDACalcIC failed
+        # at random from already consistent starts (0 of 8 tiny perturbations passed, 8 of 8 without it)
+        xdot = np.asarray(model.dae(t=seg[0], x=x, z=z, p=P, u=np.zeros(0))["ode"]).ravel()
+        F = ca.integrator("sim", "idas", model.dae, float(seg[0]), seg[1:].tolist(),
+                          dict(opts, calc_ic=False, init_xdot=xdot.tolist()))
         try:
-            sol = F(x0=x, z0=z, p=p)
+            sol = F(x0=x, z0=z, p=P)
         except RuntimeError as err:
             status = f"failed: solver gave up after t = {seg[0]:.6g} s ({str(err).strip().splitlines()[-1][:200]})"
             break

@@ -2,12 +2,14 @@
 
 Positions are projected onto Phi(q, t0) = 0 by Gauss-Newton steps in the bodies' virtual
 displacements (least-norm), velocities onto Phi_dot = D v + Phi_t = 0, Euler parameters are
-normalised, and the algebraic variables solve alg(x, z) = 0 by Newton steps (one suffices: alg is
-linear in z).
+normalised, and the algebraic variables solve alg(x, z) = 0 by Newton steps (one suffices where alg
+is linear in z; a vehicle's stations make it nonlinear).
 """
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import csc_matrix
+from scipy.sparse.linalg import spsolve
 
 from ..multibody.state import body_rate_matrix
 
@@ -43,10 +45,16 @@ def consistent_state(model, t0: float, x0, p, z0=None, tol: float = 1e-13, max_i
         D = np.asarray(o["D"])
         v = slice(7 * nb, 13 * nb)
         x[v] -= np.linalg.lstsq(D, np.asarray(o["phi_dot"]).ravel(), rcond=None)[0]
+    # Newton on alg(x, z) = 0 (linear in z for the multibody part, nonlinear in the stations): stop
+    # when the step no longer shrinks the residual; force rows in newtons bottom out near 1e-9 N,
+    # so an absolute residual test alone would never stop
+    prev = np.inf
     for _ in range(20):
         res = np.asarray(model.dae(t=t0, x=x, z=z, p=p, u=np.zeros(0))["alg"]).ravel()
-        if np.max(np.abs(res), initial=0) < 1e-12 * (1 + np.max(np.abs(z), initial=0)):
+        norm = np.max(np.abs(res), initial=0)
+        if norm < 1e-12 * (1 + np.max(np.abs(z), initial=0)) or norm > 0.5 * prev:
             break
+        prev = norm
         J = model.jac_dae(t=t0, x=x, z=z, p=p, u=np.zeros(0), out_ode=0, out_alg=0, out_quad=0, out_zero=0)
-        z = z - np.linalg.solve(np.asarray(J["jac_alg_z"]), res)
+        z = z - spsolve(csc_matrix(J["jac_alg_z"].sparse()), res)
     return x, z

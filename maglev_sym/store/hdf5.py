@@ -16,10 +16,12 @@ n_m magnets; groups keep insertion order):
                                                       e.g. "bogie1/left/front"
   /bodies/<name>/position        (n_t, 3)     m       reference-point position
   /bodies/<name>/euler           (n_t, 4)     1       Euler parameters (e0, e1, e2, e3)
-  /bodies/<name>/velocity        (n_t, 3)     m/s     reference-point velocity
-  /bodies/<name>/angular_velocity(n_t, 3)     rad/s   angular velocity
-  /bodies/<name>/acceleration    (n_t, 3)     m/s^2   reference-point acceleration; report/ reads
-                                                      column 1 as lateral and column 2 as vertical
+  /bodies/<name>/velocity        (n_t, 3)     m/s     reference-point velocity (global frame)
+  /bodies/<name>/angular_velocity(n_t, 3)     rad/s   angular velocity (body frame)
+  /bodies/<name>/acceleration    (n_t, 3)     m/s^2   reference-point acceleration (global frame)
+  /bodies/<name>/specific_force  (n_t, 3)     m/s^2   A^T (acceleration - g): what an accelerometer
+                                                      on the body reads, body frame (x forward,
+                                                      y left, z up); report/ and ride/ read it
   /guideway/<path>               any shape    as given, e.g. /guideway/s (m), /guideway/alignment/curvature (1/m)
 
 The frames of the body vectors are the vehicle code's convention, not this module's; it stores what
@@ -85,9 +87,11 @@ MAGNET_FIELDS = {
 BODY_FIELDS = {
     "position": (3, "m", "position of the body reference point"),
     "euler": (4, "1", "Euler parameters e0..e3 of the body orientation"),
-    "velocity": (3, "m/s", "velocity of the body reference point"),
-    "angular_velocity": (3, "rad/s", "angular velocity of the body"),
-    "acceleration": (3, "m/s^2", "acceleration of the body reference point (column 1 lateral, 2 vertical)"),
+    "velocity": (3, "m/s", "velocity of the body reference point, global frame"),
+    "angular_velocity": (3, "rad/s", "angular velocity of the body, body frame"),
+    "acceleration": (3, "m/s^2", "acceleration of the body reference point, global frame"),
+    "specific_force": (3, "m/s^2", "A^T (acceleration - g), body frame: an accelerometer's reading "
+                                   "(column 0 longitudinal, 1 lateral, 2 vertical)"),
 }
 
 # ~64 KiB chunks of float64 rows: a whole time history of all magnets is read in a few chunks and

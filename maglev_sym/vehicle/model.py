@@ -102,7 +102,8 @@ class VehicleModel:
                      "magnets": [[m.name, m.body, m.rail] for m in self.layout.magnets],
                      "frames": [f.body for f in self.layout.frames], "magnet_model": self.magnet_model,
                      "segments": self.segments, "track": self.track.describe()}
-        return ModelRecipe(self.name, structure, PACKAGES, self.dae)
+        # the Jacobian is called about once per 30-100 steps but is ~85% of the C: -O0 for it
+        return ModelRecipe(self.name, structure, PACKAGES, self.dae, cold=("jac_dae",))
 
     def compiled(self, directory=None, rebuild=True, log=print):
         return load(self.recipe, directory, rebuild=rebuild, log=log)
@@ -122,29 +123,32 @@ class VehicleModel:
         fields = self.track.fields
         t, x, z = ca.MX.sym("t"), ca.MX.sym("x", sx.x.shape[0]), ca.MX.sym("z", sx.z.shape[0])
         p = ca.MX.sym("p", n_named + self.track.size)
-        P = p[n_named:]
-        rail = ca.vertcat(P[fields["gauge"].offset], P[fields["rail_height"].offset])
+        rail = ca.vertcat(p[n_named + fields["gauge"].offset], p[n_named + fields["rail_height"].offset])
         p_sx = ca.vertcat(p[:n_named], rail)
         names = list(sx.outputs)
-        body = ca.Function("vehicle_sx", [sx.t, sx.x, sx.z, sx.p], [sx.ode, sx.alg] + [sx.outputs[k] for k in names])
+        # cse: the kernels' expressions repeat across bodies and magnets; CasADi's SX CSE removes ~20%
+        # of the Jacobian's operations
+        body = ca.Function("vehicle_sx", [sx.t, sx.x, sx.z, sx.p], [sx.ode, sx.alg] + [sx.outputs[k] for k in names],
+                           {"cse": True})
         jac = ca.Function("vehicle_sx_jac", [sx.t, sx.x, sx.z, sx.p],
-                          [ca.jacobian(e, v) for e in (sx.ode, sx.alg) for v in (sx.t, sx.x, sx.z)])
+                          [ca.jacobian(e, v) for e in (sx.ode, sx.alg) for v in (sx.t, sx.x, sx.z)], {"cse": True})
         res = body(t, x, z, p_sx)
         ode, alg, outs = res[0], res[1], dict(zip(names, res[2:]))
         # track rows: alg[T rows] = T - track(s); their z-derivative: I (from the SX part) - dtrack/ds
-        s_sym, P_sym = ca.MX.sym("s"), ca.MX.sym("P", self.track.size)
-        e = self.track.expressions(s_sym, P_sym)
+        # the track functions take the whole p and index its tail in place (export.expressions)
+        s_sym, p_sym = ca.MX.sym("s"), ca.MX.sym("p", p.shape[0])
+        e = self.track.expressions(s_sym, p_sym, base=n_named)
         T_expr = ca.vertcat(*[ca.vec(e[k]) for k, _ in TRACK_FIELDS])
-        T = ca.Function("track_values", [s_sym, P_sym], [T_expr])
-        dT = ca.Function("track_slopes", [s_sym, P_sym], [ca.jacobian(T_expr, s_sym)])
+        T = ca.Function("track_values", [s_sym, p_sym], [T_expr])
+        dT = ca.Function("track_slopes", [s_sym, p_sym], [ca.jacobian(T_expr, s_sym)])
         nz0 = sx.z.shape[0] - len(self.extra_algebraic())
         n_alg = sx.alg.shape[0]
         s_cols = [nz0 + k * (1 + N_TRACK) for k in range(len(self.stations))]
         rows = [n_alg - sx.z.shape[0] + c for c in s_cols]  # alg rows mirror the extra z layout
         T_all, dT_all = [], []
         for c in s_cols:
-            T_all.append(T(z[c], P))
-            dT_all.append(dT(z[c], P))
+            T_all.append(T(z[c], p))
+            dT_all.append(dT(z[c], p))
         n_st, nz = len(s_cols), sx.z.shape[0]
         S = ca.DM(ca.Sparsity.triplet(n_alg, N_TRACK * n_st,
                                       [r + 1 + i for r in rows for i in range(N_TRACK)],

@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import __version__
+from ..multibody.state import rotation
 from ..store import RunRecord
 
 
@@ -14,11 +15,15 @@ def to_record(sim, res, config_text: str = "") -> RunRecord:
     magnets = {"current": o["magnet_current"], "voltage": o["magnet_voltage"], "lift": o["magnet_lift"],
                "guidance": o["magnet_guidance"], "names": list(sim.model.magnet_names)}
     bodies = {}
+    par = dict(zip(res.p_names, res.p))
+    gravity = np.array([par[f"gravity.g[{k}]"] for k in range(3)])
     for b in sim.model.layout.system.bodies:
         col = lambda cs: np.column_stack([res.state(f"{b.name}.{c}") for c in cs])  # noqa: E731
-        bodies[b.name] = {"position": col(("x", "y", "z")), "euler": col(("e0", "e1", "e2", "e3")),
+        euler, acc = col(("e0", "e1", "e2", "e3")), col(("ax", "ay", "az"))
+        rot = np.array([rotation(e) for e in euler], dtype=float).reshape(-1, 3, 3)
+        bodies[b.name] = {"position": col(("x", "y", "z")), "euler": euler,
                           "velocity": col(("vx", "vy", "vz")), "angular_velocity": col(("wx", "wy", "wz")),
-                          "acceleration": col(("ax", "ay", "az"))}
+                          "acceleration": acc, "specific_force": np.einsum("nji,nj->ni", rot, acc - gravity)}
     s = np.linspace(0.0, sim.guideway.alignment.length, 2001)
     st = sim.guideway.alignment.evaluate(s)
     irr = sim.guideway.irregularity(s)

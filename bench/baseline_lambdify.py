@@ -1,0 +1,239 @@
+"""Path (c): the same equations through sympy.lambdify and scipy.integrate.solve_ivp(method="BDF").
+
+What a user without this toolkit's code generation and IDAS coupling would do with SymPy equations:
+lambdify them and hand an ODE right-hand side to SciPy's BDF. How the equations get here:
+
+* SymPy expressions. The vehicle DAE (vehicle/model.py) is one SX Function ``vehicle_sx(t, x, z,
+  p_sx)`` -> (ode, alg, outputs...) plus the guideway lookup (MX, below). Its algorithm (CasADi's
+  list of scalar operations) is walked into SymPy (sx_sympy.py), values used more than once
+  becoming named subexpressions; the model's Jacobian blocks come the same way from
+  ``vehicle_sx_jac``. Both are found inside the model's own ``dae``/``jac_dae`` Functions, so
+  these are the equations the compiled library evaluates, not a re-derivation.
+* lambdify: ``sympy.lambdify(args, exprs, modules="math", cse=<those subexpressions>)`` with
+  scalar (list) arguments: one Python function each for ode, alg, d(ode)/dx, d(ode)/dz, d(alg)/dx,
+  d(alg)/dz (sparse nonzeros, scattered into dense numpy arrays).
+* The track. Each station's 32 track values T(s) are algebraic variables with T - track(s) = 0;
+  track(s) is evaluated in numpy from the same parameter vector P (track_numpy.py: the same
+  spline gather and joint formulas as guideway/export.py, with dT/ds for the Jacobian).
+* ODE for solve_ivp. x' = ode(t, x, z(t, x)) where z solves alg(t, x, z) = 0: per right-hand-side
+  call, Newton (chord) iterations from the previous call's z with a dense LU of dalg/dz. The ODE
+  Jacobian for BDF is analytic by the implicit function theorem, J = ode_x - ode_z (alg_z^-1 alg_x).
+  Tolerances are the run's (rtol = reltol, atol = abstol), error control on x as in IDAS.
+"""
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+import scipy.linalg as sla
+import sympy as sp
+from scipy.integrate import BDF, solve_ivp
+
+from .sx_sympy import prune, to_sympy
+from .track_numpy import TrackNumpy, check
+
+
+class Timeout(RuntimeError):
+    pass
+
+
+def subfunction(F: ca.Function, name: str) -> ca.Function:
+    """The Function called by ``F`` under ``name`` (an MX Function's call node)."""
+    for k in range(F.n_instructions()):
+        if F.instruction_id(k) == ca.OP_CALL:
+            fn = F.instruction_MX(k).which_function()
+            if fn.name() == name:
+                return fn
+    raise KeyError(f"{F.name()} calls no Function named {name}")
+
+
+class LambdifyModel:
+    """The vehicle DAE as lambdified SymPy + numpy track + Newton elimination of z."""
+
+    def __init__(self, sim, functions, log=print):
+        t0 = time.perf_counter()
+        f, jac, _ = functions
+        cm = sim.compiled
+        self.cm, self.nx, self.nz = cm, cm.nx, cm.nz
+        body, bjac = subfunction(f, "vehicle_sx"), subfunction(jac, "vehicle_sx_jac")
+        self.track_values, self.track_slopes = subfunction(f, "track_values"), subfunction(jac, "track_slopes")
+        n_named = len(cm.p_names)
+        ex = sim.model.track
+        p = np.asarray(sim.p, dtype=float)
+        # vehicle_sx's p: the named parameters, then gauge and rail height (model.py, VehicleModel.dae)
+        p_sx = np.concatenate([p[:n_named], [p[n_named + ex.fields["gauge"].offset],
+                                             p[n_named + ex.fields["rail_height"].offset]]])
+        if body.nnz_in(3) != p_sx.size:
+            raise RuntimeError(f"vehicle_sx takes {body.nnz_in(3)} parameters, expected {p_sx.size}")
+        self.p, self.p_sx, self.pl = p, p_sx, p_sx.tolist()
+        self.track = TrackNumpy(ex, p, n_named)
+        meta = cm.manifest["meta"]
+        self.s_cols = np.array(meta["station_columns"], dtype=int)
+        n_alg = f.sparsity_out(1).shape[0]
+        self.rows = n_alg - self.nz + self.s_cols
+        self.n_track = int(meta["n_track"])
+        self.T_rows = (self.rows[:, None] + 1 + np.arange(self.n_track)[None, :]).ravel()
+        self.T_cols = np.repeat(self.s_cols, self.n_track)
+
+        syms = [[sp.Symbol("t_")], [sp.Symbol(f"x_{i}") for i in range(self.nx)],
+                [sp.Symbol(f"z_{i}") for i in range(self.nz)], [sp.Symbol(f"p_{i}") for i in range(p_sx.size)]]
+        args = [syms[0][0], syms[1], syms[2], syms[3]]
+        t1 = time.perf_counter()
+        rb, eb = to_sympy(body, syms, [0, 1], "w")
+        # vehicle_sx_jac outputs: d(ode)/d(t, x, z), d(alg)/d(t, x, z)
+        rj, ej = to_sympy(bjac, syms, [1, 2, 4, 5], "v")
+        t2 = time.perf_counter()
+
+        def lam(repl, exprs):
+            exprs = list(exprs)
+            r = prune(repl, exprs)
+            return sp.lambdify(args, exprs, modules="math", cse=lambda _e: (r, exprs))
+
+        self.F_ode, self.F_alg = lam(rb, eb[0]), lam(rb, eb[1])
+        self.blocks = {}
+        for name, k in (("ode_x", 1), ("ode_z", 2), ("alg_x", 4), ("alg_z", 5)):
+            spx = bjac.sparsity_out(k)
+            r, c = spx.get_triplet()
+            self.blocks[name] = (lam(rj, ej[k]), np.array(r, dtype=int), np.array(c, dtype=int), spx.shape)
+        t3 = time.perf_counter()
+        self.setup = {"sympy_s": t2 - t1, "lambdify_s": t3 - t2, "total_s": t3 - t0,
+                      "n_ops_residual": body.n_instructions(), "n_ops_jacobian": bjac.n_instructions(),
+                      "n_subexpr_residual": len(rb), "n_subexpr_jacobian": len(rj)}
+        self.counts = dict(rhs=0, alg=0, alg_z=0, jac=0, newton=0)
+        self.timers = dict(lambdified_s=0.0, track_s=0.0, lu_s=0.0)
+        self.deadline = None
+        self.t_reached = 0.0
+        self.z_last = None
+
+    # -- pieces --------------------------------------------------------------------------------------
+    def _block(self, name, t, xl, zl):
+        fn, r, c, shape = self.blocks[name]
+        M = np.zeros(shape)
+        t0 = time.perf_counter()
+        M[r, c] = fn(t, xl, zl, self.pl)
+        self.timers["lambdified_s"] += time.perf_counter() - t0
+        return M
+
+    def alg(self, t, x, z):
+        self.counts["alg"] += 1
+        xl, zl = x.tolist(), z.tolist()
+        t0 = time.perf_counter()
+        a = np.array(self.F_alg(t, xl, zl, self.pl))
+        t1 = time.perf_counter()
+        T, dT = self.track(z[self.s_cols])
+        self.timers["lambdified_s"] += t1 - t0
+        self.timers["track_s"] += time.perf_counter() - t1
+        a[self.T_rows] -= T.ravel()
+        return a, dT
+
+    def alg_z(self, t, x, z, dT):
+        self.counts["alg_z"] += 1
+        J = self._block("alg_z", t, x.tolist(), z.tolist())
+        J[self.T_rows, self.T_cols] -= dT.ravel()
+        return J
+
+    def solve_z(self, t, x, z, tol=1e-10, max_iter=30):
+        """z with alg(t, x, z) = 0: chord Newton from ``z`` with dalg/dz factored once."""
+        z = np.array(z, dtype=float)
+        lu = None
+        for _ in range(max_iter):
+            a, dT = self.alg(t, x, z)
+            if lu is None:
+                J = self.alg_z(t, x, z, dT)
+                t0 = time.perf_counter()
+                lu = sla.lu_factor(J)
+                self.timers["lu_s"] += time.perf_counter() - t0
+            t0 = time.perf_counter()
+            dz = sla.lu_solve(lu, a)
+            self.timers["lu_s"] += time.perf_counter() - t0
+            z -= dz
+            self.counts["newton"] += 1
+            if np.all(np.abs(dz) <= tol * (1.0 + np.abs(z))):
+                return z
+        raise RuntimeError(f"Newton on alg = 0 did not converge at t = {t:.6g} (max |dz| = {np.abs(dz).max():.3g})")
+
+    # -- the ODE ---------------------------------------------------------------------------------------
+    def rhs(self, t, x):
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            raise Timeout(f"time limit reached at t = {self.t_reached:.4f} s")
+        self.counts["rhs"] += 1
+        z = self.solve_z(t, x, self.z_last)
+        self.z_last = z
+        self.t_reached = max(self.t_reached, float(t))
+        t0 = time.perf_counter()
+        out = np.array(self.F_ode(t, x.tolist(), z.tolist(), self.pl))
+        self.timers["lambdified_s"] += time.perf_counter() - t0
+        return out
+
+    def jac(self, t, x):
+        self.counts["jac"] += 1
+        z = self.solve_z(t, x, self.z_last)
+        xl, zl = x.tolist(), z.tolist()
+        _, dT = self.alg(t, x, z)
+        A = self.alg_z(t, x, z, dT)
+        return self._block("ode_x", t, xl, zl) - self._block("ode_z", t, xl, zl) @ np.linalg.solve(
+            A, self._block("alg_x", t, xl, zl))
+
+    # -- checks and the run ------------------------------------------------------------------------------
+    def check_equations(self, t, x, z) -> dict:
+        """Max differences against the compiled library at one state: residual and Jacobian blocks,
+        and the numpy track against the model's CasADi track functions."""
+        u = np.zeros(0)
+        ref = self.cm.dae(t=t, x=x, z=z, p=self.p, u=u)
+        a, dT = self.alg(t, x, z)
+        J = self.cm.jac_dae(t=t, x=x, z=z, p=self.p, u=u, out_ode=0, out_alg=0, out_quad=0, out_zero=0)
+        xl, zl = x.tolist(), z.tolist()
+        ode = np.array(self.F_ode(t, xl, zl, self.pl))
+        rel = lambda a_, b_: float(np.abs(a_ - b_).max() / max(1.0, np.abs(b_).max()))  # noqa: E731
+        out = {"ode": rel(ode, np.asarray(ref["ode"]).ravel()), "alg": rel(a, np.asarray(ref["alg"]).ravel()),
+               "alg_z": rel(self.alg_z(t, x, z, dT), np.asarray(J["jac_alg_z"]))}
+        for name in ("ode_x", "ode_z", "alg_x"):
+            out[name] = rel(self._block(name, t, xl, zl), np.asarray(J[f"jac_{name}"]))
+        s = z[self.s_cols]
+        out["track"] = check(self.track, self.track_values, self.track_slopes, self.p, list(s) + list(s + 3.3))
+        return out
+
+    def simulate(self, x0, z0, duration, dt, rtol, atol, time_limit=None):
+        """solve_ivp(BDF) over [0, duration] with outputs every dt; stops early at ``time_limit``."""
+        steps = [0]
+
+        class CountingBDF(BDF):
+            def _step_impl(self):
+                steps[0] += 1
+                return super()._step_impl()
+
+        grid = dt * np.arange(int(round(duration / dt)) + 1)
+        self.z_last = self.solve_z(0.0, np.asarray(x0, float), z0)
+        self.z_start = self.z_last.copy()
+        for k in self.counts:
+            self.counts[k] = 0
+        for k in self.timers:
+            self.timers[k] = 0.0
+        self.t_reached = 0.0
+        t0 = time.perf_counter()
+        self.deadline = None if time_limit is None else t0 + time_limit
+        status = "ok"
+        try:
+            sol = solve_ivp(self.rhs, (0.0, duration), np.asarray(x0, float), method=CountingBDF, t_eval=grid,
+                            rtol=rtol, atol=atol, jac=self.jac)
+            if not sol.success:
+                status = f"failed: {sol.message}"
+        except Timeout as err:
+            sol, status = None, f"timeout: {err}"
+        wall = time.perf_counter() - t0
+        self.deadline = None
+        out = {"wall_s": wall, "status": status, "t_reached": self.t_reached, "steps": steps[0], **self.counts,
+               **self.timers}
+        if sol is not None:
+            out.update(nfev=int(sol.nfev), njev=int(sol.njev), nlu=int(sol.nlu))
+        return out, sol
+
+    def states(self, sol):
+        """(t, X, Z) on the output grid (z re-solved there, outside the timing)."""
+        X = sol.y.T
+        Z, z = [], self.z_start
+        for t, x in zip(sol.t, X):
+            z = self.solve_z(float(t), x, z)
+            Z.append(z)
+        return sol.t, X, np.array(Z)

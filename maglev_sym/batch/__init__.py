@@ -1,0 +1,17 @@
+"""Batch studies: sweeps and Monte Carlo over run configs on Dask distributed, a study index, and
+the guideway-tolerance search (issue 6).
+
+  study.py      the study file (TOML): base run config, [set], [sweep], [[cases]], seeds, [tolerance];
+                every run's RunConfig is built (validated) before anything runs; run_id = hash of
+                the run's resolved config
+  engine.py     Dask LocalCluster (loopback) or an existing scheduler; one HDF5 file per run in
+                DIR/runs/<run_id>.h5; a run whose file exists is finished (resume, dedupe)
+  metrics.py    a run file's summary metrics: peak |d|, min/max c, peak current, Sperling Wz and
+                ISO 2631-1 weighted r.m.s. of the car-body accelerations
+  index.py      DIR/index.h5 (and index.csv): one row per study point, in study order, rebuilt from
+                the run files, so an interrupted-then-resumed study's index equals an uninterrupted one
+  tolerance.py  the bracketing/bisection search of the largest tolerable amplitude scale per group
+"""
+from .study import Study, StudyRun, load_study, run_id
+
+__all__ = ["Study", "StudyRun", "load_study", "run_id"]

@@ -1,0 +1,221 @@
+"""Run a study's runs on Dask distributed: one HDF5 file per run, DIR/runs/<run_id>.h5.
+
+Cluster: by default a LocalCluster on this machine (``workers`` processes, one thread each; the
+scheduler, its HTTP endpoint (on a free port) and the workers listen on 127.0.0.1 only); with
+``scheduler`` an existing cluster (``Client(address)``). With an existing cluster the output directory must be on a file
+system the workers share with the client (each worker writes its run file there), and the workers
+need this package installed and the model's compiled library (see below) at the same path.
+
+Compiled model: before any run is submitted the client prepares one run of every distinct model
+(bogie or car, magnet model, segments) in its own process, which compiles the generated C once if
+it has no build yet (codegen/library.py); the workers then only load the shared library, so no two
+workers ever race on a first compile and nothing is compiled per run (parameters, alignment and
+irregularities are library inputs).
+
+Resume and dedupe: a run is finished when its file exists, whatever its status (the store writes
+atomically: a file is either complete or absent). A run whose file is missing is submitted; every
+run's metrics are then read from its file by a task on the cluster, so the results (and the index
+built from them) do not depend on which runs were computed in this session. Identical resolved
+configs share one run_id and are run once.
+
+Lost workers: the scheduler reschedules a task whose worker died (``allowed_failures`` deaths per
+task on a LocalCluster); a task that raises is retried ``retries`` times. A killed writer leaves at
+most a stale ``.<name>.<pid>.tmp`` beside the run files, which nothing reads.
+"""
+from __future__ import annotations
+
+import copy
+import logging
+import math
+import os
+import time
+from pathlib import Path
+
+__all__ = ["Engine", "execute_run", "run_study"]
+
+PRELOAD = ("maglev_sym.vehicle.run", "maglev_sym.batch.metrics")
+
+
+def _quiet(*_args, **_kw):
+    pass
+
+
+def execute_run(resolved: dict, base_dir, path: str) -> dict:
+    """Worker task: run the configuration unless its file exists, then return its metrics."""
+    from ..vehicle.config import config_from_dict
+    from ..vehicle.run import run
+    from .metrics import run_metrics
+    path = Path(path)
+    computed = False
+    if not path.exists():
+        cfg = config_from_dict(copy.deepcopy(resolved), base_dir=base_dir)
+        run(cfg, path, log=_quiet)
+        computed = True
+    out = run_metrics(path)
+    out["computed"] = computed
+    return out
+
+
+def warm_worker(resolved_docs: list, base_dir) -> int:
+    """Import the package and load every given model's compiled library in this process."""
+    from ..vehicle.config import config_from_dict
+    from ..vehicle.run import prepare_run
+    for doc in resolved_docs:
+        prepare_run(config_from_dict(copy.deepcopy(doc), base_dir=base_dir), log=_quiet)
+    return os.getpid()
+
+
+def model_key(cfg) -> tuple:
+    return (cfg.model, cfg.n_bogies, cfg.magnet_model, cfg.segments)
+
+
+class Engine:
+    """A Dask client (and, by default, the LocalCluster it owns) that runs StudyRuns.
+
+    Use as a context manager; ``run`` may be called any number of times (the tolerance search does).
+    """
+
+    def __init__(self, workers: int | None = None, scheduler: str | None = None, *, retries: int = 1,
+                 allowed_failures: int = 3, progress: bool | None = None, log=print):
+        if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+            raise ValueError(f"--workers must be a positive integer, got {workers!r}")
+        self.workers = workers or (os.cpu_count() or 1)
+        self.scheduler = scheduler
+        self.retries = retries
+        self.allowed_failures = allowed_failures
+        self.progress = progress
+        self.log = log
+        self.cluster = None
+        self.client = None
+        self._prepared = set()
+
+    # -- lifecycle ---------------------------------------------------------------------------------
+    def __enter__(self):
+        self.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def start(self):
+        import dask
+        from distributed import Client, LocalCluster
+        if self.client is not None:
+            return self
+        if self.scheduler:
+            self.client = Client(self.scheduler, timeout="30s")
+        else:
+            with dask.config.set({"distributed.scheduler.allowed-failures": self.allowed_failures}):
+                # preload: the workers import the package while they start (in parallel with the
+                # client's own preparation), not when the first task arrives
+                self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                            host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                            silence_logs=logging.ERROR, preload=list(PRELOAD))
+            self.client = Client(self.cluster)
+        return self
+
+    def close(self):
+        if self.client is not None:
+            self.client.close()
+            self.client = None
+        if self.cluster is not None:
+            self.cluster.close()
+            self.cluster = None
+
+    @property
+    def n_workers(self) -> int:
+        return len(self.client.scheduler_info(n_workers=-1)["workers"]) if self.client else 0
+
+    # -- runs --------------------------------------------------------------------------------------
+    def prepare(self, runs) -> None:
+        """Compile (if needed) and load every distinct model of ``runs`` once, in this process."""
+        from ..vehicle.run import prepare_run
+        for r in runs:
+            key = model_key(r.cfg)
+            if key not in self._prepared:
+                t0 = time.perf_counter()
+                prepare_run(r.cfg, log=self.log)
+                self._prepared.add(key)
+                self.log(f"model {key[0]} ({key[1]} bogie(s), {key[2]}, {key[3]} segment(s)) ready "
+                         f"in {time.perf_counter() - t0:.1f} s")
+
+    def warm(self, runs) -> None:
+        """Load the compiled models in every worker now (benchmarks: keeps start-up out of timings)."""
+        self.prepare(runs)
+        docs, seen = [], set()
+        for r in runs:
+            if model_key(r.cfg) not in seen:
+                seen.add(model_key(r.cfg))
+                docs.append(r.cfg.resolved)
+        self.client.run(warm_worker, docs, runs[0].base_dir)
+
+    def run(self, runs, runs_dir, *, desc: str = "runs") -> dict:
+        """Run every run whose file is missing; return {run_id: metrics} for all of them.
+
+        A task that still fails after its retries gives {"status": "error: <message>"} (no file is
+        written, so the next call tries it again).
+        """
+        from distributed import as_completed
+        from tqdm import tqdm
+        runs_dir = Path(runs_dir).resolve()
+        runs_dir.mkdir(parents=True, exist_ok=True)
+        unique = {}
+        for r in runs:
+            unique.setdefault(r.run_id, r)
+        missing = [r for rid, r in unique.items() if not (runs_dir / f"{rid}.h5").exists()]
+        if missing:
+            self.prepare(missing)
+        futures = {}
+        for rid, r in unique.items():
+            fut = self.client.submit(execute_run, r.cfg.resolved, r.base_dir, str(runs_dir / f"{rid}.h5"),
+                                     key=f"maglev-run-{rid}", retries=self.retries, pure=False)
+            futures[fut] = rid
+        results = {}
+        todo = {r.run_id for r in missing}
+        # the bar counts runs: those found on disk are done from the start, so the ETA is that of the
+        # missing ones (tqdm's rate counts from ``initial``)
+        bar = tqdm(total=len(unique), initial=len(unique) - len(todo), desc=desc, unit="run",
+                   disable=None if self.progress is None else not self.progress, dynamic_ncols=True, smoothing=0.1)
+        try:
+            for fut in as_completed(list(futures)):
+                rid = futures[fut]
+                try:
+                    res = fut.result()
+                except Exception as err:    # noqa: BLE001 - a task's own exception, reported per run
+                    res = {"status": f"error: {type(err).__name__}: {str(err).strip()[:300]}", "computed": False}
+                    self.log(f"run {rid}: {res['status']}")
+                results[rid] = res
+                if rid in todo:
+                    st = res.get("status", "")
+                    bar.set_postfix_str("ok" if st == "ok" else st[:40], refresh=False)
+                    bar.update(1)
+        finally:
+            bar.close()
+            for fut in futures:
+                fut.release()
+        return results
+
+
+def summarise(results: dict) -> dict:
+    """Counts of a ``run`` result: ok, failed (a failed run's file), error (no file), computed now."""
+    out = {"ok": 0, "failed": 0, "error": 0, "computed": 0, "wall_time_s": 0.0}
+    for r in results.values():
+        st = r.get("status", "")
+        out["ok" if st == "ok" else "failed" if st.startswith("failed") else "error"] += 1
+        if r.get("computed"):
+            out["computed"] += 1
+            w = r.get("wall_time_s", math.nan)
+            out["wall_time_s"] += w if math.isfinite(w) else 0.0
+    return out
+
+
+def run_study(study, out_dir, engine: Engine) -> tuple[Path, dict]:
+    """``maglev-sym batch``: run the study's missing runs, then rebuild DIR/index.h5 (and index.csv,
+    timing.csv) from all of its run files. Returns (index path, {run_id: metrics})."""
+    from .index import write_index, write_timing
+    out_dir = Path(out_dir)
+    results = engine.run(study.runs, out_dir / "runs", desc=study.name)
+    index = write_index(out_dir, study.name, study.columns, study.runs, results, study.text)
+    write_timing(out_dir, results)
+    return index, results

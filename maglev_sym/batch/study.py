@@ -1,0 +1,468 @@
+"""A study file (TOML): which runs a batch study is made of. Every run's RunConfig is built, and so
+validated, when the study is loaded: an invalid combination is reported (ConfigError naming the
+study field, e.g. ``sweep.run.speed_kmh: ...``) before anything runs.
+
+    name = "case1_speeds"            # optional; default: the file name without .toml
+    base = "paper_case1.toml"        # run config (vehicle/config.py), relative to this file
+
+    [set]                            # optional: overrides for every run (dotted paths or nested tables)
+    "run.duration" = 10.0
+
+    [sweep]                          # optional: the cartesian product, in the order written
+    "run.speed_kmh" = [20, 30, 40]   #   (the last key varies fastest)
+    "guideway.irregularities.scale" = {linspace = [0.5, 2.0, 4]}
+    seeds = {range = [0, 16]}        #   realisation index of the guideway roughness (below)
+
+    [[cases]]                        # optional: explicit list; every case is combined with the sweep
+    label = "case2"                  #   optional (default "case<i>"), the index's "case" column
+                                     #   (cases may share a label: their other values tell them apart)
+    base = "paper_case2.toml"        #   optional: this case's own run config
+    "run.speed_kmh" = 80
+
+    [tolerance]                      # only for `maglev-sym tolerance` (batch/tolerance.py)
+
+Value lists in [sweep]: a TOML list, ``{values = [...]}``, ``{range = [start, stop]}`` or
+``[start, stop, step]`` (integers, stop excluded, like Python's range), ``{linspace = [a, b, n]}``
+or ``{geomspace = [a, b, n]}`` (n numbers, both ends included).
+
+Precedence: base < [set] < case < sweep; a path may not be both swept and set in [set] or a case.
+
+``seeds = n`` (n >= 0 an integer) picks realisation n of the random roughness: every
+``seed_left``/``seed_right`` of the guideway's ``vertical_roughness`` and ``lateral_roughness``
+tables becomes ``base_seed + n * 2**32``. Realisation 0 is the base config's own; the profiles of
+one realisation stay distinct, and different realisations never share a seed (for base seeds below
+2**32). Overriding a seed path directly is still possible (but not together with ``seeds``).
+
+``run.guideway`` (a guideway file) is inlined into ``[guideway]`` before the overrides are applied,
+so ``guideway.*`` paths can be swept whatever the base config refers to; ``run.guideway`` itself may
+be overridden (another guideway file, relative to the base config).
+
+run_id: the first 16 hex digits of the sha256 of the run's resolved config (canonical JSON, integers
+as floats so that 30 and 30.0 are the same run). Two study points with the same resolved config
+share one run; a change of the code (not of the config) does not change a run_id, so results from an
+older model are reused until their files are deleted.
+"""
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field
+from numbers import Integral, Real
+from pathlib import Path
+
+import numpy as np
+
+from ..validation import ConfigError, integer
+from ..vehicle.config import TOP, RunConfig, apply_overrides, config_from_dict
+
+__all__ = ["SEEDS", "SEED_STRIDE", "Point", "Study", "StudyRun", "inline_guideway", "load_study", "run_id",
+           "value_list"]
+
+SEEDS = "seeds"
+SEED_STRIDE = 2**32
+ROUGHNESS = ("vertical_roughness", "lateral_roughness")
+STUDY_KEYS = ("name", "description", "base", "set", "sweep", "cases", "tolerance")
+SPEC_KEYS = ("values", "range", "linspace", "geomspace")
+MAX_RUNS = 100_000
+
+
+# ------------------------------------------------------------------------------------------- run_id
+
+def _canonical(obj):
+    if isinstance(obj, bool) or obj is None or isinstance(obj, str):
+        return obj
+    if isinstance(obj, Integral):
+        return float(obj)
+    if isinstance(obj, Real):
+        return float(obj)
+    if isinstance(obj, dict):
+        return {str(k): _canonical(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_canonical(v) for v in obj]
+    raise TypeError(f"{type(obj).__name__} in a resolved config")
+
+
+def run_id(resolved: dict) -> str:
+    """Stable id of a run: sha256 of its resolved config as canonical JSON, 16 hex digits."""
+    text = json.dumps(_canonical(resolved), sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+# ------------------------------------------------------------------------------------------- values
+
+def _number(v, path):
+    if isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(float(v)):
+        raise ConfigError(path, f"must be a finite number, got {v!r}")
+    return v
+
+
+def value_list(spec, path: str) -> list:
+    """The values a [sweep] entry stands for (module docstring)."""
+    if isinstance(spec, list):
+        values = spec
+    elif isinstance(spec, dict):
+        keys = [k for k in spec if k in SPEC_KEYS]
+        if len(spec) != 1 or len(keys) != 1:
+            raise ConfigError(path, f"a value table must have exactly one of the keys {', '.join(SPEC_KEYS)}; "
+                                    f"got {', '.join(map(str, spec)) or 'none'}")
+        kind, arg = keys[0], spec[keys[0]]
+        p = f"{path}.{kind}"
+        if kind == "values":
+            if not isinstance(arg, list):
+                raise ConfigError(p, f"must be a list, got {arg!r}")
+            values = arg
+        elif kind == "range":
+            if not isinstance(arg, list) or len(arg) not in (2, 3):
+                raise ConfigError(p, f"must be [start, stop] or [start, stop, step] (integers), got {arg!r}")
+            ints = [integer(a, f"{p}[{i}]", -2**62, 2**62) for i, a in enumerate(arg)]
+            if len(ints) == 3 and ints[2] == 0:
+                raise ConfigError(f"{p}[2]", "step must not be 0")
+            values = list(range(*ints))
+        else:
+            if not isinstance(arg, list) or len(arg) != 3:
+                raise ConfigError(p, f"must be [first, last, count], got {arg!r}")
+            a, b = (float(_number(x, f"{p}[{i}]")) for i, x in enumerate(arg[:2]))
+            n = integer(arg[2], f"{p}[2]", 1, MAX_RUNS)
+            if kind == "geomspace" and (a <= 0 or b <= 0):
+                raise ConfigError(p, f"geomspace needs first and last > 0, got {a:g}, {b:g}")
+            xs = np.linspace(a, b, n) if kind == "linspace" else np.geomspace(a, b, n)
+            # 12 significant digits: 0.1 * 3 is 0.3 here, so run_ids and index values stay readable
+            values = [float(f"{x:.12g}") for x in xs]
+    else:
+        raise ConfigError(path, f"must be a list of values or a table {{values|range|linspace|geomspace = ...}}, "
+                                f"got {spec!r}")
+    if not values:
+        raise ConfigError(path, "gives no values (an empty sweep would run nothing)")
+    for i, v in enumerate(values):
+        if isinstance(v, dict):
+            raise ConfigError(f"{path}[{i}]", "a swept value may not be a table")
+    return list(values)
+
+
+def _flatten(d: dict, prefix: str, where: str, stop_at_specs: bool) -> dict:
+    """{"run": {"speed_kmh": 30}, "magnet.c0": 0.01} -> {"run.speed_kmh": 30, "magnet.c0": 0.01}."""
+    out = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        # a nested table is a path ([sweep.run] speed_kmh = ...) unless, in a sweep, it is a value
+        # table: it has a value key, or its key is already a dotted path or not a config table
+        nested = isinstance(v, dict) and not (stop_at_specs and (any(s in v for s in SPEC_KEYS) or "." in k
+                                                                  or (not prefix and k not in TOP)))
+        if nested:
+            out.update(_flatten(v, key + ".", where, stop_at_specs))
+        else:
+            if key in out:
+                raise ConfigError(f"{where}.{key}", "given twice")
+            out[key] = v
+    return out
+
+
+def _check_path(path: str, where: str):
+    if path == SEEDS:
+        return
+    parts = path.split(".")
+    if len(parts) < 2 or parts[0] not in TOP or not all(parts):
+        raise ConfigError(f"{where}.{path}", f"must be '{SEEDS}' or a dotted path into one of the tables "
+                                             f"{', '.join(TOP)} (e.g. run.speed_kmh)")
+
+
+# ------------------------------------------------------------------------------------------- documents
+
+def _read_toml(path: Path, field_path: str) -> dict:
+    try:
+        with path.open("rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise ConfigError(field_path, f"file {str(path)!r} not found") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(field_path, f"{path}: not valid TOML ({err})") from None
+
+
+def inline_guideway(doc: dict, base_dir) -> dict:
+    """A copy of a run config document with its ``run.guideway`` file loaded into ``[guideway]``.
+
+    Relative CSV paths of measured irregularities are rewritten relative to ``base_dir``, so the
+    document means the same from there. Overrides of ``guideway.*`` can then be applied to it.
+    """
+    doc = copy.deepcopy(doc)
+    run = doc.get("run")
+    if not isinstance(run, dict) or "guideway" not in run:
+        return doc
+    if "guideway" in doc:
+        raise ConfigError("run.guideway", "give either run.guideway (a file) or a [guideway] table, not both")
+    if not isinstance(run["guideway"], str):
+        raise ConfigError("run.guideway", f"must be a path string, got {run['guideway']!r}")
+    base_dir = Path(base_dir) if base_dir is not None else Path.cwd()
+    path = Path(run["guideway"])
+    path = path if path.is_absolute() else base_dir / path
+    g = _read_toml(path, "run.guideway")
+    gw = copy.deepcopy(g.get("guideway", g))
+    irr = gw.get("irregularities") if isinstance(gw, dict) else None
+    if isinstance(irr, dict) and isinstance(irr.get("measured"), list):
+        for m in irr["measured"]:
+            if isinstance(m, dict) and isinstance(m.get("file"), str) and not Path(m["file"]).is_absolute():
+                m["file"] = os.path.relpath(path.parent / m["file"], base_dir)
+    doc["guideway"] = gw
+    del run["guideway"]
+    return doc
+
+
+def _apply_seeds(doc: dict, n, where: str) -> dict:
+    n = integer(n, where, 0, 2**31 - 1)
+    irr = doc.get("guideway", {}).get("irregularities")
+    tables = [k for k in ROUGHNESS if isinstance(irr, dict) and isinstance(irr.get(k), dict)]
+    if not tables:
+        raise ConfigError(where, "the guideway has no [guideway.irregularities.vertical_roughness] or "
+                                 "lateral_roughness table whose seeds a realisation index could set")
+    for k in tables:
+        for side in ("seed_left", "seed_right"):
+            base = irr[k].get(side)
+            if isinstance(base, bool) or not isinstance(base, Integral):
+                raise ConfigError(f"guideway.irregularities.{k}.{side}", f"must be an integer to derive "
+                                  f"realisation seeds from, got {base!r}")
+            irr[k][side] = int(base) + n * SEED_STRIDE
+    return doc
+
+
+def _lookup(d: dict, path: str):
+    node = d
+    for p in path.split("."):
+        if not isinstance(node, dict) or p not in node:
+            return None
+        node = node[p]
+    return None if isinstance(node, dict) else node
+
+
+# ------------------------------------------------------------------------------------------- study
+
+@dataclass
+class Point:
+    """One point of the study before it becomes a run: case and sweep values (a tolerance group)."""
+    index: int
+    label: str | None
+    base: Path
+    overrides: dict                      # dotted path (or "seeds") -> value, in precedence order
+    origin: dict                         # dotted path -> study field that set it (error messages)
+    params: dict = field(default_factory=dict)   # column -> value as given by the study
+
+
+@dataclass
+class StudyRun:
+    index: int
+    params: dict                         # column -> value (the resolved config's value where it has one)
+    cfg: RunConfig = field(repr=False)
+    run_id: str = ""
+    base: str = ""                       # the base config file, relative to the study file
+    base_dir: str | None = None          # its directory: resolves relative files in the config
+
+    @property
+    def resolved(self) -> dict:
+        return self.cfg.resolved
+
+
+@dataclass
+class Study:
+    path: Path
+    name: str
+    text: str
+    points: list
+    columns: list                        # index columns of the study points: "case", swept paths, "seeds"
+    tolerance: dict | None
+    runs: list = field(default_factory=list)
+    _docs: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def directory(self) -> Path:
+        return self.path.parent
+
+    def base_label(self, base: Path) -> str:
+        try:
+            rel = os.path.relpath(base, self.directory)
+        except ValueError:
+            return str(base)
+        return str(base) if rel.startswith("..") else rel
+
+    def _base_doc(self, base: Path, guideway) -> dict:
+        key = (base, guideway)
+        if key not in self._docs:
+            doc = copy.deepcopy(_read_toml(base, "base"))
+            if guideway is not None:
+                doc.setdefault("run", {})["guideway"] = guideway
+            self._docs[key] = inline_guideway(doc, base.parent)
+        return self._docs[key]
+
+    def document(self, point: Point, extra: dict | None = None) -> dict:
+        """The run config document of ``point`` with ``extra`` overrides (path -> value) on top."""
+        ov = dict(point.overrides)
+        origin = dict(point.origin)
+        for k, v in (extra or {}).items():
+            ov[k] = v
+            origin.setdefault(k, k)
+        doc = copy.deepcopy(self._base_doc(point.base, ov.pop("run.guideway", None)))
+        if SEEDS in ov:
+            doc = _apply_seeds(doc, ov.pop(SEEDS), origin.get(SEEDS, SEEDS))
+        return apply_overrides(doc, ov)
+
+    def make_run(self, point: Point, extra: dict | None = None, index: int | None = None) -> StudyRun:
+        """Build (validate) the run of ``point`` (+ ``extra`` overrides); ConfigError names the study field."""
+        origin = dict(point.origin) | {k: k for k in (extra or {}) if k not in point.origin}
+        try:
+            cfg = config_from_dict(self.document(point, extra), base_dir=point.base.parent)
+        except ConfigError as err:
+            where = _origin(err.path, origin)
+            msg = str(err)[len(err.path) + 2:]
+            if where != err.path:
+                msg = f"{err.path}: {msg}"
+            desc = ", ".join(f"{k} = {v!r}" for k, v in (point.params | (extra or {})).items())
+            raise ConfigError(where, f"{msg} (study point {point.index}{': ' + desc if desc else ''}; "
+                                     f"base {self.base_label(point.base)})") from None
+        params = {}
+        overrides = point.overrides | (extra or {})
+        for col in self.columns + [k for k in (extra or {}) if k not in self.columns]:
+            if col == "case":
+                params[col] = point.label
+            elif col == SEEDS:
+                params[col] = overrides.get(SEEDS, 0)
+            else:
+                v = _lookup(cfg.resolved, col)
+                params[col] = v if v is not None else overrides.get(col)
+        return StudyRun(point.index if index is None else index, params, cfg, run_id(cfg.resolved),
+                        self.base_label(point.base), str(point.base.parent))
+
+    def build_runs(self, max_errors: int = 5) -> list:
+        """Every point's run, validated; one ConfigError for the first invalid point (and a count)."""
+        runs, errors = [], []
+        for p in self.points:
+            try:
+                runs.append(self.make_run(p))
+            except ConfigError as err:
+                errors.append(err)
+        if errors:
+            first = errors[0]
+            more = ""
+            if len(errors) > 1:
+                shown = "; ".join(str(e) for e in errors[1:max_errors])
+                more = f"; {len(errors) - 1} more invalid point(s): {shown}" + (" ..." if len(errors) > max_errors else "")
+            raise ConfigError(first.path, str(first)[len(first.path) + 2:] + more)
+        self.runs = runs
+        return runs
+
+
+def _origin(path: str, origin: dict) -> str:
+    best = None
+    for k in origin:
+        if k != SEEDS and (path == k or path.startswith(k + ".") or path.startswith(k + "[")):
+            if best is None or len(k) > len(best):
+                best = k
+    if best is None and SEEDS in origin and ".seed_" in path and "_roughness" in path:
+        best = SEEDS
+    return origin[best] if best is not None else path
+
+
+def load_study(path, build: bool = True) -> Study:
+    """Read and validate a study file; with ``build`` (the default) build every run's RunConfig."""
+    path = Path(path).resolve()
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ConfigError("study", f"file {str(path)!r} not found") from None
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError("study", f"{path}: not valid TOML ({err})") from None
+    for k in doc:
+        if k not in STUDY_KEYS:
+            raise ConfigError(k, f"unknown key; allowed keys: {', '.join(STUDY_KEYS)}"
+                              + (" (run config tables go into [set], [sweep] or [[cases]])" if k in TOP else ""))
+    name = doc.get("name", path.stem)
+    if not isinstance(name, str) or not name:
+        raise ConfigError("name", f"must be a non-empty string, got {name!r}")
+
+    def base_path(value, where):
+        if not isinstance(value, str) or not value:
+            raise ConfigError(where, f"must be a run config file name (string), got {value!r}")
+        p = Path(value)
+        p = p if p.is_absolute() else path.parent / p
+        if not p.is_file():
+            raise ConfigError(where, f"file {str(p)!r} not found")
+        return p.resolve()
+
+    default_base = base_path(doc["base"], "base") if "base" in doc else None
+
+    fixed = doc.get("set", {})
+    if not isinstance(fixed, dict):
+        raise ConfigError("set", f"must be a table of dotted paths, got {type(fixed).__name__}")
+    fixed = _flatten(fixed, "", "set", False)
+    for k in fixed:
+        _check_path(k, "set")
+
+    sweep = doc.get("sweep", {})
+    if not isinstance(sweep, dict):
+        raise ConfigError("sweep", f"must be a table of dotted path = list of values, got {type(sweep).__name__}")
+    sweep = _flatten(sweep, "", "sweep", True)
+    axes = {}
+    for k, spec in sweep.items():
+        _check_path(k, "sweep")
+        if k in fixed:
+            raise ConfigError(f"set.{k}", "is also swept in [sweep]; give it in one place")
+        axes[k] = value_list(spec, f"sweep.{k}")
+
+    cases = doc.get("cases", [{}])
+    if not isinstance(cases, list) or not all(isinstance(c, dict) for c in cases) or not cases:
+        raise ConfigError("cases", "must be a non-empty list of tables ([[cases]])")
+    has_cases = "cases" in doc
+    parsed_cases = []
+    for i, c in enumerate(cases):
+        where = f"cases[{i}]"
+        c = dict(c)
+        label = c.pop("label", f"case{i}" if has_cases else None)
+        if has_cases and (not isinstance(label, str) or not label):
+            raise ConfigError(f"{where}.label", f"must be a non-empty string, got {label!r}")
+        base = base_path(c.pop("base"), f"{where}.base") if "base" in c else default_base
+        if base is None:
+            raise ConfigError("base" if not has_cases else f"{where}.base",
+                              "is required: the run config the study starts from (e.g. base = \"paper_case1.toml\")")
+        ov = _flatten(c, "", where, False)
+        for k in ov:
+            _check_path(k, where)
+            if k in axes:
+                raise ConfigError(f"{where}.{k}", "is also swept in [sweep]; give it in one place")
+        parsed_cases.append((label, base, ov))
+
+    def conflict(origin):
+        seeds = [k for k in origin if ".seed_" in k and "_roughness" in k]
+        if SEEDS in origin and seeds:
+            raise ConfigError(origin[seeds[0]], f"sets a roughness seed directly while {origin[SEEDS]} "
+                                                f"sets all of them; use one of the two")
+
+    columns = ["case"] if has_cases else []
+    for _, _, ov in parsed_cases:
+        columns += [k for k in ov if k not in columns]
+    columns += [k for k in axes if k not in columns]
+
+    n_points = len(parsed_cases) * math.prod(len(v) for v in axes.values())
+    if n_points > MAX_RUNS:
+        raise ConfigError("sweep", f"makes {n_points} runs; at most {MAX_RUNS}")
+    points = []
+    for ci, (label, base, ov) in enumerate(parsed_cases):
+        for combo in itertools.product(*axes.values()):
+            swept = dict(zip(axes, combo))
+            overrides = fixed | ov | swept
+            origin = {k: f"set.{k}" for k in fixed} | {k: f"cases[{ci}].{k}" for k in ov} | \
+                {k: f"sweep.{k}" for k in swept}
+            conflict(origin)
+            params = ({"case": label} if has_cases else {}) | ov | swept
+            points.append(Point(len(points), label, base, overrides, origin, params))
+
+    tol = doc.get("tolerance")
+    if tol is not None and not isinstance(tol, dict):
+        raise ConfigError("tolerance", f"must be a table, got {type(tol).__name__}")
+    study = Study(path, name, text, points, columns, tol)
+    if build:
+        study.build_runs()
+    return study

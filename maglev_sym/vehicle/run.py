@@ -1,0 +1,54 @@
+"""One vehicle run from a RunConfig to an HDF5 file: prepare, integrate with a stop condition, store.
+
+The run's output file is written atomically whatever happens in the integration (store/hdf5.py): a
+run that fails (gap closed, lateral limit passed, solver gave up) keeps what it computed and its file
+says ``status = "failed: <reason>"``. Invalid configurations never reach this module (config.py).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import tomli_w
+
+from ..runner import simulate
+from ..store import write_run
+from .config import RunConfig
+from .record import to_record
+from .setup import prepare
+
+
+def gap_stop(skid: float, lateral: float):
+    """Stop hook for runner.simulate: the first output where a vertical gap is below ``skid`` or a
+    lateral offset beyond ``lateral`` (issue 5 part 4)."""
+    def stop(t, outputs):
+        c, d = outputs["magnet_vertical"], np.abs(outputs["magnet_lateral"])
+        bad = np.flatnonzero((c.min(axis=1) < skid) | (d.max(axis=1) > lateral))
+        if bad.size:
+            k = int(bad[0])
+            what = (f"vertical gap {c[k].min() * 1e3:.2f} mm below the skid clearance {skid * 1e3:.1f} mm"
+                    if c[k].min() < skid else f"lateral offset {d[k].max() * 1e3:.2f} mm beyond {lateral * 1e3:.1f} mm")
+            return k, f"{what} at t = {t[k]:.3f} s"
+        return None
+    return stop
+
+
+def prepare_run(cfg: RunConfig, directory=None, log=print):
+    """The Simulation (compiled model, parameters, equilibrium state) a configuration describes."""
+    return prepare(cfg.guideway, cfg.speed, bogie_model=cfg.bogie_model, n_bogies=cfg.n_bogies, start=cfg.start,
+                   magnet_model=cfg.magnet_model, segments=cfg.segments, bandwidth_hz=cfg.bandwidth_hz,
+                   damping=cfg.damping, spec=cfg.vehicle, magnet=cfg.magnet, directory=directory, log=log)
+
+
+def run(cfg: RunConfig, output, *, progress=None, directory=None, log=print):
+    """Integrate the configured run and write ``output``; returns (path, Result).
+
+    ``progress(t_done, t_end)`` is called as the integration goes; ``directory`` is where the
+    generated model lives (default generated/<model name>).
+    """
+    sim = prepare_run(cfg, directory, log=log)
+    res = simulate(sim.compiled, cfg.duration, cfg.dt, sim.x0, sim.p, z0=sim.z0, progress=progress,
+                   options={"reltol": cfg.reltol, "abstol": cfg.abstol},
+                   stop=gap_stop(cfg.skid_clearance, cfg.lateral_limit))
+    path = write_run(Path(output), to_record(sim, res, tomli_w.dumps(cfg.resolved)))
+    return path, res

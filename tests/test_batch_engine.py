@@ -1,0 +1,187 @@
+"""Batch studies on a local Dask cluster (issue 6 parts 2-4): the index and its metrics, resume after
+SIGKILL of the client and of a worker mid-run, and one real (tiny) tolerance search.
+
+The runs are paper case 1 on the bogie model, shortened (2.6 s simulated: long enough for the ride
+indices, which need >= 2.5 s) and with a 256 m roughness period (fewer cosines to evaluate: faster
+to write the run file). One cluster of 2 workers serves the whole module."""
+import math
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+import tomli_w
+
+from maglev_sym.batch.engine import Engine, run_study
+from maglev_sym.batch.index import read_index
+from maglev_sym.batch.study import load_study
+from maglev_sym.batch.tolerance import run_tolerance
+from maglev_sym.report.summary import summary
+from maglev_sym.ride import iso2631_weighted_rms, sperling
+from maglev_sym.store import read_run, run_status
+
+REPO = Path(__file__).resolve().parents[1]
+STUDIES = REPO / "studies"
+N_RUNS = 4
+
+
+@pytest.fixture(scope="module")
+def base_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("studies")
+    doc = tomllib.loads((STUDIES / "paper_case1.toml").read_text())
+    gw = tomllib.loads((STUDIES / "paper_case1_guideway.toml").read_text())["guideway"]
+    gw["irregularities"]["period"] = 256.0
+    del doc["run"]["guideway"]
+    doc["guideway"] = gw
+    (d / "base.toml").write_text(tomli_w.dumps(doc))
+    (d / "study.toml").write_text('base = "base.toml"\n[set]\n"run.duration" = 2.6\n'
+                                  '[sweep]\n"run.speed_kmh" = [30, 40]\nseeds = [0, 1]\n')
+    return d
+
+
+@pytest.fixture(scope="module")
+def engine():
+    with Engine(2, progress=False, log=lambda *_: None) as e:
+        yield e
+
+
+@pytest.fixture(scope="module")
+def reference(base_dir, engine, tmp_path_factory):
+    """The uninterrupted study."""
+    out = tmp_path_factory.mktemp("reference")
+    study = load_study(base_dir / "study.toml")
+    _, results = run_study(study, out, engine)
+    return study, out, results
+
+
+def same_index(a: Path, b: Path):
+    ia, ib = read_index(a / "index.h5"), read_index(b / "index.h5")
+    assert list(ia) == list(ib)
+    for k in ia:
+        if k == "attrs":
+            assert ia[k] == ib[k]
+        else:
+            np.testing.assert_array_equal(ia[k], ib[k], err_msg=k)
+    assert (a / "index.csv").read_bytes() == (b / "index.csv").read_bytes()
+    assert (a / "index.h5").read_bytes() == (b / "index.h5").read_bytes()
+
+
+def test_index_holds_every_run_and_its_metrics(reference):
+    study, out, _ = reference
+    idx = read_index(out / "index.h5")
+    assert list(idx["point"]) == list(range(N_RUNS))
+    assert list(idx["params/run.speed_kmh"]) == [30, 30, 40, 40] and list(idx["params/seeds"]) == [0, 1, 0, 1]
+    assert list(idx["run_id"]) == [r.run_id for r in study.runs]
+    assert set(idx["metrics/status"]) == {"ok"}
+    for i, rid in enumerate(idx["run_id"]):
+        path = out / "runs" / f"{rid}.h5"
+        s = summary(path)
+        for key in ("peak_lateral_gap", "min_vertical_gap", "max_vertical_gap", "peak_current"):
+            assert idx[f"metrics/{key}"][i] == s[key], key
+        rec = read_run(path)
+        fs = 1.0 / (rec.time[1] - rec.time[0])
+        sf = rec.bodies["car"]["specific_force"]
+        expect = {"sperling_wz_vertical": sperling(sf[:, 2], fs, "vertical", detrend="linear"),
+                  "sperling_wz_lateral": sperling(sf[:, 1], fs, "lateral", detrend="linear"),
+                  "iso2631_wk_vertical": iso2631_weighted_rms(sf[:, 2], fs, "Wk", detrend="linear"),
+                  "iso2631_wd_lateral": iso2631_weighted_rms(sf[:, 1], fs, "Wd", detrend="linear")}
+        for key, value in expect.items():
+            assert idx[f"metrics/{key}"][i] == pytest.approx(value, rel=1e-9), key
+        assert 0.3 < idx["metrics/sperling_wz_vertical"][i] < 4.0
+        assert 0.0 < idx["metrics/iso2631_wk_vertical"][i] < 0.5
+        assert idx["metrics/t_end"][i] == pytest.approx(2.6)
+    # wall times are kept out of the index
+    assert "wall" not in " ".join(idx) and (out / "timing.csv").read_text().startswith("run_id,wall_time_s")
+
+
+def test_second_run_computes_nothing(reference, engine):
+    study, out, _ = reference
+    before = {p: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")}
+    _, results = run_study(study, out, engine)
+    assert not any(r["computed"] for r in results.values())
+    assert {p: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")} == before
+
+
+def kill_a_worker_mid_run(engine, keys, killed):
+    """SIGKILL the worker process running one of ``keys`` 0.8 s into it (a thread's target)."""
+    pids = engine.client.run(os.getpid)
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        busy = [w for w, tasks in engine.client.processing().items() if set(tasks) & keys]
+        if busy:
+            time.sleep(0.8)                             # well inside the run (~2 s each)
+            os.kill(pids[busy[0]], signal.SIGKILL)
+            killed.append(busy[0])
+            return
+        time.sleep(0.05)
+
+
+def test_resume_after_sigkill_of_the_client_and_of_a_worker(reference, base_dir, engine, tmp_path):
+    """Kill `maglev-sym batch` (client and local cluster) after >= 1 run file exists; start the study
+    again and, during that, SIGKILL a worker mid-run: the index equals the uninterrupted one."""
+    out = tmp_path / "killed"
+    runs = out / "runs"
+    proc = subprocess.Popen([sys.executable, "-m", "maglev_sym.cli", "batch", str(base_dir / "study.toml"),
+                             "--out", str(out), "--workers", "1", "--no-progress"], cwd=REPO,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not list(runs.glob("*.h5")) and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGKILL)           # the client and its local cluster, at once
+        proc.wait(10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        log = proc.stdout.read().decode()
+        proc.stdout.close()
+    done = sorted(runs.glob("*.h5"))
+    assert 1 <= len(done) < N_RUNS, log
+    assert not (out / "index.h5").exists()
+    for p in done:                                     # complete files only (atomic writes)
+        assert run_status(p) == "ok"
+
+    study = load_study(base_dir / "study.toml")
+    missing = {f"maglev-run-{r.run_id}" for r in study.runs if not (runs / f"{r.run_id}.h5").exists()}
+    killed = []
+    t = threading.Thread(target=kill_a_worker_mid_run, args=(engine, missing, killed))
+    t.start()
+    _, results = run_study(study, out, engine)
+    t.join()
+    assert killed                                      # a worker died mid-run ...
+    assert all(r["status"] == "ok" for r in results.values())   # ... and its run was retried
+    # only the missing runs ran (one fewer if the kill came between a file's rename and the reply)
+    assert N_RUNS - len(done) - 1 <= sum(r["computed"] for r in results.values()) <= N_RUNS - len(done)
+    assert len(list(runs.glob("*.h5"))) == N_RUNS
+    same_index(reference[1], out)
+
+
+def test_real_mini_tolerance_search(base_dir, engine, tmp_path):
+    """2 realisations of 0.5 s; c_min 5 um below c0 makes the gap limit bite at a scale of a few."""
+    (base_dir / "tol.toml").write_text('base = "base.toml"\nname = "mini"\n[set]\n"run.duration" = 0.5\n'
+                                       "[tolerance]\nseeds = [0, 1]\nc_min = 0.007995\nc_max = 0.014\n"
+                                       "min = 0.25\nmax = 8.0\nrtol = 0.5\n")
+    out = tmp_path / "tol"
+    report = run_tolerance(base_dir / "tol.toml", out, engine, log=lambda *_: None)
+    g = report["groups"][0]
+    assert g["outcome"] == "bracketed" and g["monotone"]
+    lo, hi = g["largest_passing"], g["smallest_failing"]
+    assert 0.25 <= lo < hi <= 8.0 and hi - lo <= 0.5 * lo
+    idx = read_index(out / "index.h5")
+    assert len(idx["point"]) == 2 * len(g["evaluations"])
+    scale = idx["params/guideway.irregularities.scale"]
+    cmin = idx["metrics/min_vertical_gap"]
+    assert (cmin[scale == lo] >= 0.007995).all() and (cmin[scale == hi] < 0.007995).any()
+    assert (out / "tolerance.png").stat().st_size > 1000
+    assert "| largest passing | smallest failing |" in (out / "tolerance.md").read_text()
+    # a repeated search is free: every run is in the cache
+    again = run_tolerance(base_dir / "tol.toml", out, engine, log=lambda *_: None)
+    assert again["runs_computed_now"] == 0 and again["groups"] == report["groups"]
+    assert math.isfinite(g["failure_probability_upper_bound"])
