@@ -50,7 +50,7 @@ def test_continuity_at_joints(blend):
     al = case1(blend=blend, grade=1.0)
     eps = 1e-10
     for sj in al.joints.s:
-        a, b = al.evaluate(np.array([sj - eps, sj + eps])), None
+        a = al.evaluate(np.array([sj - eps, sj + eps]))
         for name in ("heading", "curvature", "cant", "grade"):
             v = getattr(a, name)
             assert abs(v[1] - v[0]) < 1e-9, (sj, name)

@@ -19,7 +19,7 @@ def _nominal(op, params):
 def test_linear_kernel_is_paper_eq_1_2_without_fringing():
     """Reference: paper Eq. 1-2 and REFERENCE section 5's L0, k_i, k_c formulas (typed in here)."""
     k = magnet_kernel("linear")
-    (c, d), (c_dot, d_dot) = k.inputs["gap"], k.inputs["gap_rate"]
+    (c, _), (c_dot, _) = k.inputs["gap"], k.inputs["gap_rate"]
     (i,), (v,) = k.inputs["i"], k.inputs["v"]
     p = dict(zip(MAGNET_PAR, k.inputs["par"]))
     sub = {p["fringe"]: 0}

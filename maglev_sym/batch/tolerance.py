@@ -515,9 +515,10 @@ def markdown_report(report: dict, png: str) -> str:
               f"{min_seeds_confident(q, conf)} failure-free realisations would be needed to show "
               f"P(fail) <= {1 - q:.0%} itself. The statement is about the modelled guideway class and "
               "vehicle, and about the realisations' band of wavelengths.", "",
-              f"Cost: {report['runs']} runs ({report['runs_computed_now']} computed in this session, "
-              f"{report['worker_wall_time_s_now']:.0f} s of integration wall time; the others came from the run "
-              f"cache), {report['elapsed_s']:.0f} s elapsed.",
+              f"Cost: {report['runs']} runs, {report['runs_computed_now']} of them computed in this session "
+              f"({report['worker_wall_time_s_now']:.0f} s of integration wall time"
+              + ("" if report["runs_computed_now"] == report["runs"] else "; the others were in the run cache")
+              + f"), {report['elapsed_s']:.0f} s elapsed.",
               "", f"![margin against {report['parameter']}]({png})", ""]
     return "\n".join(lines)
 

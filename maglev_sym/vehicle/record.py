@@ -24,9 +24,13 @@ def to_record(sim, res, config_text: str = "") -> RunRecord:
         bodies[b.name] = {"position": col(("x", "y", "z")), "euler": euler,
                           "velocity": col(("vx", "vy", "vz")), "angular_velocity": col(("wx", "wy", "wz")),
                           "acceleration": acc, "specific_force": np.einsum("nji,nj->ni", rot, acc - gravity)}
-    s = np.linspace(0.0, sim.guideway.alignment.length, 2001)
+    h = sim.model.track.grid_i.h  # the spacing of the irregularity splines the run used
+    s = np.arange(0.0, sim.guideway.alignment.length + h / 2, h)
     st = sim.guideway.alignment.evaluate(s)
-    irr = sim.guideway.irregularity(s)
+    # the uniform samplers (one inverse FFT per roughness profile on this grid) rather than the cosine
+    # sums at each station: the sums took ~1.5 s per run, half the wall time of a short batch run
+    irregular = sim.guideway.irregularities
+    irr = np.zeros((s.size, 4)) if irregular is None else irregular.sample_uniform(s[0], s[1] - s[0], s.size)
     guideway = {
         "s": (s, "m"),
         "alignment": {"x": (st.r[:, 0], "m"), "y": (st.r[:, 1], "m"), "z": (st.r[:, 2], "m"),
