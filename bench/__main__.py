@@ -204,7 +204,7 @@ def table(results: dict, cfg: dict, header: list[str]) -> str:
                            f"{R['summary']['netfails']} error-test fails"))
         add("3 wall time per simulated second, split",
             cell(lambda R: "{wall} s = residuals {res} + Jacobians {jac} + CasADi call overhead {wrap} + IDAS "
-                           "(BDF, Newton, csparse LU) {idas} + integrator construction {construct} + outside IDAS "
+                           "(BDF, Newton, sparse QR) {idas} + integrator construction {construct} + outside IDAS "
                            "(initial state, outputs through Python) {outside}".format(
                                **{k: f3(v) for k, v in breakdown(R).items()})), "", "")
         add("3 wall per step / solver overhead per step", cell(
