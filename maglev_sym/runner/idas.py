@@ -28,12 +28,11 @@ DEFAULTS = {"reltol": 1e-8, "abstol": 1e-10, "max_num_steps": 100000, "linear_so
             "suppress_algebraic": True}
 
 
-def _evaluate_outputs(model, t, x, z, p):
+def _evaluate_outputs(model, t, x, z, P):
     n = len(t)
     shapes = model.manifest["outputs"]
     # a plain loop: building Function.map of the external costs ~1 s, and tiling p would copy the
     # ~37 000 track numbers per point; one call costs ~0.15 ms on the bogie model
-    P = ca.DM(p)
     rows = [model.outputs(t=t[k], x=x[k], z=z[k], p=P) for k in range(n)]
     out = {}
     for k in model.output_names:
@@ -61,6 +60,7 @@ def simulate(model, t_end: float, dt_out: float, x0=None, p=None, *, t0: float =
     x, z = consistent_state(model, t0, x0, p, z0)
     P = ca.DM(p)
     ts, xs, zs = [grid[:1]], [x[None, :]], [z[None, :]]
+    outs = [_evaluate_outputs(model, grid[:1], x[None, :], z[None, :], P)]  # once per point: stop hook and result
     stats = {"n_steps": 0, "n_res_evals": 0, "n_jac_evals": 0, "chunks": 0}
     status = "ok"
     i = 0
@@ -82,21 +82,22 @@ def simulate(model, t_end: float, dt_out: float, x0=None, p=None, *, t0: float =
             stats[key] += int(st.get(name, 0))
         stats["chunks"] += 1
         xc, zc = np.asarray(sol["xf"]).T, np.asarray(sol["zf"]).T
-        if stop is not None:
-            hit = stop(seg[1:], _evaluate_outputs(model, seg[1:], xc, zc, p))
-            if hit is not None:
-                k, reason = hit
-                ts.append(seg[1:k + 2]); xs.append(xc[:k + 1]); zs.append(zc[:k + 1])
-                status = f"failed: {reason}"
-                break
-        ts.append(seg[1:]); xs.append(xc); zs.append(zc)
+        oc = _evaluate_outputs(model, seg[1:], xc, zc, P)
+        hit = stop(seg[1:], oc) if stop is not None else None
+        if hit is not None:
+            k, reason = hit
+            ts.append(seg[1:k + 2]); xs.append(xc[:k + 1]); zs.append(zc[:k + 1])
+            outs.append({name: v[:k + 1] for name, v in oc.items()})
+            status = f"failed: {reason}"
+            break
+        ts.append(seg[1:]); xs.append(xc); zs.append(zc); outs.append(oc)
         x, z = xc[-1], zc[-1]
         i += len(seg) - 1
         if progress is not None:
             progress(float(seg[-1]), float(grid[-1]))
     t = np.concatenate(ts)
     X, Z = np.vstack(xs), np.vstack(zs)
-    outputs = _evaluate_outputs(model, t, X, Z, p)
+    outputs = {name: np.concatenate([o[name] for o in outs]) for name in model.output_names}
     stats["wall_time_s"] = time.perf_counter() - wall0
     drift = float(np.max(np.abs(outputs["phi"]), initial=0.0)) if "phi" in outputs else 0.0
     norm = float(np.max(np.abs(outputs["norm"]), initial=0.0)) if "norm" in outputs else 0.0
