@@ -58,7 +58,7 @@ from pathlib import Path
 import numpy as np
 
 from ..validation import ConfigError, integer
-from ..vehicle.config import TOP, RunConfig, apply_overrides, config_from_dict
+from ..vehicle.config import TOP, RunConfig, apply_overrides, config_from_dict, inline_guideway, read_toml
 
 __all__ = ["SEEDS", "SEED_STRIDE", "Point", "Study", "StudyRun", "inline_guideway", "load_study", "run_id",
            "value_list"]
@@ -173,45 +173,6 @@ def _check_path(path: str, where: str):
 
 # ------------------------------------------------------------------------------------------- documents
 
-def _read_toml(path: Path, field_path: str) -> dict:
-    try:
-        with path.open("rb") as f:
-            return tomllib.load(f)
-    except FileNotFoundError:
-        raise ConfigError(field_path, f"file {str(path)!r} not found") from None
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(field_path, f"{path}: not valid TOML ({err})") from None
-
-
-def inline_guideway(doc: dict, base_dir) -> dict:
-    """A copy of a run config document with its ``run.guideway`` file loaded into ``[guideway]``.
-
-    Relative CSV paths of measured irregularities are rewritten relative to ``base_dir``, so the
-    document means the same from there. Overrides of ``guideway.*`` can then be applied to it.
-    """
-    doc = copy.deepcopy(doc)
-    run = doc.get("run")
-    if not isinstance(run, dict) or "guideway" not in run:
-        return doc
-    if "guideway" in doc:
-        raise ConfigError("run.guideway", "give either run.guideway (a file) or a [guideway] table, not both")
-    if not isinstance(run["guideway"], str):
-        raise ConfigError("run.guideway", f"must be a path string, got {run['guideway']!r}")
-    base_dir = Path(base_dir) if base_dir is not None else Path.cwd()
-    path = Path(run["guideway"])
-    path = path if path.is_absolute() else base_dir / path
-    g = _read_toml(path, "run.guideway")
-    gw = copy.deepcopy(g.get("guideway", g))
-    irr = gw.get("irregularities") if isinstance(gw, dict) else None
-    if isinstance(irr, dict) and isinstance(irr.get("measured"), list):
-        for m in irr["measured"]:
-            if isinstance(m, dict) and isinstance(m.get("file"), str) and not Path(m["file"]).is_absolute():
-                m["file"] = os.path.relpath(path.parent / m["file"], base_dir)
-    doc["guideway"] = gw
-    del run["guideway"]
-    return doc
-
-
 def _apply_seeds(doc: dict, n, where: str) -> dict:
     n = integer(n, where, 0, 2**31 - 1)
     irr = doc.get("guideway", {}).get("irregularities")
@@ -290,7 +251,7 @@ class Study:
     def _base_doc(self, base: Path, guideway) -> dict:
         key = (base, guideway)
         if key not in self._docs:
-            doc = copy.deepcopy(_read_toml(base, "base"))
+            doc = copy.deepcopy(read_toml(base, "base"))
             if guideway is not None:
                 doc.setdefault("run", {})["guideway"] = guideway
             self._docs[key] = inline_guideway(doc, base.parent)

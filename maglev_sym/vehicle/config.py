@@ -29,6 +29,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import os
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -73,6 +74,11 @@ class RunConfig:
     def bogie_model(self) -> bool:
         return self.model == "bogie"
 
+    @property
+    def solver_options(self) -> dict:
+        """The IDAS options of this run (on top of runner.idas.DEFAULTS)."""
+        return {"reltol": self.reltol, "abstol": self.abstol}
+
 
 def _dataclass_table(d, path, cls):
     """Override fields of a frozen dataclass (VehicleSpec, MagnetParams) from a table."""
@@ -102,7 +108,7 @@ def config_from_dict(doc: dict, base_dir=None) -> RunConfig:
     run = doc["run"]
     allowed = {k: False for k in RUN_DEFAULTS} | {"speed_kmh": True, "duration": False, "guideway": False}
     table(run, "run", allowed)
-    r = RUN_DEFAULTS | run
+    r = RUN_DEFAULTS | {k: v for k, v in run.items() if k != "guideway"}  # the guideway goes inline
     model = choice(r["model"], "run.model", ("bogie", "car"))
     n_bogies = 1 if model == "bogie" else integer(r["n_bogies"], "run.n_bogies", 1, 8)
     speed_kmh = check_real(r["speed_kmh"], "run.speed_kmh", 1.0, 600.0)
@@ -129,13 +135,16 @@ def config_from_dict(doc: dict, base_dir=None) -> RunConfig:
     if skid >= magnet.c0:
         raise ConfigError("stop.skid_clearance", f"{skid:g} m must be below the nominal gap magnet.c0 = {magnet.c0:g} m")
 
-    gw_doc, gw_dir = _guideway_table(doc, run, base_dir)
-    guideway = guideway_from_dict(gw_doc, "guideway", base_dir=gw_dir, irregularities=irregular if
+    doc = inline_guideway(doc, base_dir)
+    if "guideway" not in doc:
+        raise ConfigError("run.guideway", "is required (a guideway file) unless the config has a [guideway] table")
+    gw_doc = doc["guideway"]
+    guideway = guideway_from_dict(gw_doc, "guideway", base_dir=base_dir, irregularities=irregular if
                                   "irregularities" in gw_doc else None)
     if irregular and guideway.irregularities is None:
         raise ConfigError("run.irregularities", "is true but the guideway has no enabled [guideway.irregularities]")
     length = guideway.length
-    half = _half_length(vehicle, n_bogies)
+    half = _half_length(vehicle, magnet, n_bogies)
     start = check_real(r["start"], "run.start", half, length - END_MARGIN - half)
     t_max = (length - END_MARGIN - half - start) / (speed_kmh / 3.6)
     duration = check_real(r.get("duration", t_max), "run.duration", 0.01, t_max)
@@ -145,29 +154,43 @@ def config_from_dict(doc: dict, base_dir=None) -> RunConfig:
     resolved = {"run": dict(r, model=model, n_bogies=n_bogies, duration=duration, start=start),
                 "stop": stop, "control": ctrl, "vehicle": _plain(vehicle), "magnet": _plain(magnet),
                 "guideway": copy.deepcopy(gw_doc)}
-    resolved["run"].pop("guideway", None)
     return RunConfig(model, n_bogies, speed_kmh / 3.6, duration, dt, start, irregular, fade, magnet_model, segments,
                      reltol, abstol, skid, lateral, bandwidth, damping, guideway, vehicle, magnet, resolved)
 
 
-def _guideway_table(doc, run, base_dir):
-    if "guideway" in run and "guideway" in doc:
-        raise ConfigError("run.guideway", "give either run.guideway (a file) or a [guideway] table, not both")
+def inline_guideway(doc: dict, base_dir) -> dict:
+    """A copy of a configuration document with its ``run.guideway`` file loaded into ``[guideway]``.
+
+    Relative CSV paths of measured irregularities are rewritten relative to ``base_dir`` (the
+    configuration's directory), so the inline table means the same from there: the stored resolved
+    config reproduces the run, and a study can override ``guideway.*`` keys of a file-based base.
+    """
+    doc = copy.deepcopy(doc)
+    run = doc.get("run")
+    if not isinstance(run, dict) or "guideway" not in run:
+        return doc
     if "guideway" in doc:
-        return doc["guideway"], base_dir
-    if "guideway" not in run:
-        raise ConfigError("run.guideway", "is required (a guideway file) unless the config has a [guideway] table")
+        raise ConfigError("run.guideway", "give either run.guideway (a file) or a [guideway] table, not both")
     if not isinstance(run["guideway"], str):
         raise ConfigError("run.guideway", f"must be a path string, got {run['guideway']!r}")
+    base_dir = Path(base_dir) if base_dir is not None else Path.cwd()
     path = Path(run["guideway"])
-    path = path if path.is_absolute() or base_dir is None else Path(base_dir) / path
+    path = path if path.is_absolute() else base_dir / path
     g = read_toml(path, "run.guideway")
-    return g.get("guideway", g), path.parent
+    gw = copy.deepcopy(g.get("guideway", g))
+    irr = gw.get("irregularities") if isinstance(gw, dict) else None
+    if isinstance(irr, dict) and isinstance(irr.get("measured"), list):
+        for m in irr["measured"]:
+            if isinstance(m, dict) and isinstance(m.get("file"), str) and not Path(m["file"]).is_absolute():
+                m["file"] = os.path.relpath(path.parent / m["file"], base_dir)
+    doc["guideway"] = gw
+    del run["guideway"]
+    return doc
 
 
-def _half_length(spec: VehicleSpec, n_bogies: int) -> float:
+def _half_length(spec: VehicleSpec, magnet: MagnetParams, n_bogies: int) -> float:
     """Distance from the vehicle's centre to its front magnet's front end."""
-    return (n_bogies - 1) / 2 * spec.bogie_pitch + spec.magnet_x + 0.55
+    return (n_bogies - 1) / 2 * spec.bogie_pitch + spec.magnet_x + magnet.pole_length / 2
 
 
 def _plain(obj) -> dict:
