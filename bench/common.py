@@ -31,10 +31,6 @@ def case2(model: str = "bogie", n_bogies: int = 4, duration: float = 4.0, irregu
     return cfg, sim
 
 
-def options(cfg) -> dict:
-    return {"reltol": cfg.reltol, "abstol": cfg.abstol}
-
-
 class _Timed:
     """Stands in for a ca.integrator: times its calls, passes everything else through."""
 
@@ -100,7 +96,7 @@ def run(model, cfg, sim, duration=None):
 
     with instrumented() as made:
         res = simulate(model, cfg.duration if duration is None else duration, cfg.dt, sim.x0, sim.p, z0=sim.z0,
-                       options=options(cfg))
+                       options=cfg.solver_options)
     if res.status != "ok":
         raise RuntimeError(f"benchmark run failed: {res.status}")
     return res, summarise(made)

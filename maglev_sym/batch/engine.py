@@ -58,10 +58,10 @@ def execute_run(resolved: dict, base_dir, path: str) -> dict:
 
 def warm_worker(resolved_docs: list, base_dir) -> int:
     """Import the package and load every given model's compiled library in this process."""
+    from ..vehicle.catalog import compiled_model
     from ..vehicle.config import config_from_dict
-    from ..vehicle.run import prepare_run
     for doc in resolved_docs:
-        prepare_run(config_from_dict(copy.deepcopy(doc), base_dir=base_dir), log=_quiet)
+        compiled_model(config_from_dict(copy.deepcopy(doc), base_dir=base_dir), log=_quiet)
     return os.getpid()
 
 
@@ -130,12 +130,12 @@ class Engine:
     # -- runs --------------------------------------------------------------------------------------
     def prepare(self, runs) -> None:
         """Compile (if needed) and load every distinct model of ``runs`` once, in this process."""
-        from ..vehicle.run import prepare_run
+        from ..vehicle.catalog import compiled_model
         for r in runs:
             key = model_key(r.cfg)
             if key not in self._prepared:
                 t0 = time.perf_counter()
-                prepare_run(r.cfg, log=self.log)
+                compiled_model(r.cfg, log=self.log)
                 self._prepared.add(key)
                 self.log(f"model {key[0]} ({key[1]} bogie(s), {key[2]}, {key[3]} segment(s)) ready "
                          f"in {time.perf_counter() - t0:.1f} s")

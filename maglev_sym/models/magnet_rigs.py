@@ -35,10 +35,10 @@ from ..multibody import Body, Gravity, System
 from ..multibody.formulation import DAE
 from ..vehicle.builder import Frame, Magnet, VehicleLayout
 from ..vehicle.model import VehicleModel
+from ..vehicle.spec import VehicleSpec
 
 PACKAGES = ("symbolic", "codegen", "magnet", "models/magnet_rigs.py")
-V_MAX = 500.0  # V, the controllers' voltage limit (as in the control tests)
-POLE_HEIGHT = 0.15  # m, pole faces above the side frame's c.g. (vehicle/spec.py)
+SPEC = VehicleSpec()  # the vehicle's side-frame geometry: pole height, magnet positions, frame box
 
 
 @dataclass(frozen=True)
@@ -55,7 +55,7 @@ class MagnetDesign:
         g = gains or self.gains
         c_ref = self.params.c0 if c_ref is None else c_ref
         out = {f"magnet.{k}": float(v) for k, v in zip(MAGNET_PAR, self.op.par)}
-        out |= {f"control.{k}": float(v) for k, v in zip(VOLTAGE_CTRL_PAR, g.par(c_ref, self.op.v0, V_MAX))}
+        out |= {f"control.{k}": float(v) for k, v in zip(VOLTAGE_CTRL_PAR, g.par(c_ref, self.op.v0))}
         return out
 
 
@@ -118,8 +118,8 @@ class SingleMagnetRig:
 # ---- side frame on a curve -------------------------------------------------------------------------
 
 def side_frame_layout(origin, frame, gauge: float, rail_height: float = 0.0, c0: float = 0.008,
-                      mass: float = 2 * REFERENCE_MASS_SHARE, magnet_x: float = 0.65, box=(2.6, 0.4, 0.4)):
-    """A VehicleLayout of one side frame (body "frame") with magnets at (+-magnet_x, 0, POLE_HEIGHT)
+                      mass: float = 2 * REFERENCE_MASS_SHARE, magnet_x: float = SPEC.magnet_x, box=SPEC.frame_box):
+    """A VehicleLayout of one side frame (body "frame") with magnets at (+-magnet_x, 0, pole height)
     on the left rail, placed at gap c0 below it in the track frame (origin r_ot, frame A_t).
 
     Mass: two magnets' levitated share (REFERENCE section 6 car: 1415 kg per magnet), so each magnet
@@ -129,9 +129,9 @@ def side_frame_layout(origin, frame, gauge: float, rail_height: float = 0.0, c0:
     x, y, z, w = Rotation.from_matrix(A).as_quat()
     a, b, h = box
     inertia = (mass * (b * b + h * h) / 12, mass * (a * a + h * h) / 12, mass * (a * a + b * b) / 12)
-    cg = r0 + A @ np.array([0.0, gauge / 2, rail_height - c0 - POLE_HEIGHT])
+    cg = r0 + A @ np.array([0.0, gauge / 2, rail_height - c0 - SPEC.pole_height])
     body = Body("frame", mass, inertia, tuple(cg), (w, x, y, z))
-    magnets = [Magnet(f"frame/{end}", "frame", (sgn * magnet_x, 0.0, POLE_HEIGHT), 0, sgn * magnet_x)
+    magnets = [Magnet(f"frame/{end}", "frame", (sgn * magnet_x, 0.0, SPEC.pole_height), 0, sgn * magnet_x)
                for end, sgn in (("front", 1.0), ("rear", -1.0))]
     system = System("side_frame_rig", [body], [Gravity("gravity")])
     return VehicleLayout(system, magnets, [Frame("frame", 0.0)], bogie_model=False, n_bogies=0, drive_mass=mass)
@@ -179,7 +179,7 @@ class SideFrameRig:
         centre = r + np.array([-math.sin(heading), math.cos(heading), 0.0]) / kappa
         A_b = R @ Rotation.from_euler("ZYX", np.asarray(u[2:5]) * 1e-3).as_matrix()
         gw = self.guideway
-        cg = r + R @ np.array([0.0, gw.gauge / 2 + u[0] * 1e-3, gw.rail_height - self.magnet.c0 - POLE_HEIGHT + u[1] * 1e-3])
+        cg = r + R @ np.array([0.0, gw.gauge / 2 + u[0] * 1e-3, gw.rail_height - self.magnet.c0 - SPEC.pole_height + u[1] * 1e-3])
         Omega = np.array([0.0, 0.0, kappa * self.speed])
         x, y, z, w = Rotation.from_matrix(A_b).as_quat()
         i0, ki = self.design.op.i0, self.design.gains.ki

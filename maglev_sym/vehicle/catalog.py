@@ -19,3 +19,9 @@ def vehicle_model(bogie_model: bool = True, n_bogies: int = 1, magnet_model: str
     """A VehicleModel of the given topology (values at REFERENCE section 6 defaults; they are parameters)."""
     layout = build_vehicle(VehicleSpec(), n_bogies, bogie_model, gauge=1.85, rail_height=0.0, c0=0.008)
     return VehicleModel(layout, magnet_model, segments)
+
+
+def compiled_model(cfg, log=print):
+    """The compiled model a RunConfig runs on, generated and compiled first if needed (no run set-up:
+    a batch client compiles each topology once this way before its workers start)."""
+    return vehicle_model(cfg.bogie_model, cfg.n_bogies, cfg.magnet_model, cfg.segments).compiled(log=log)

@@ -48,7 +48,7 @@ def run(cfg: RunConfig, output, *, progress=None, directory=None, log=print):
     """
     sim = prepare_run(cfg, directory, log=log)
     res = simulate(sim.compiled, cfg.duration, cfg.dt, sim.x0, sim.p, z0=sim.z0, progress=progress,
-                   options={"reltol": cfg.reltol, "abstol": cfg.abstol},
+                   options=cfg.solver_options,
                    stop=gap_stop(cfg.skid_clearance, cfg.lateral_limit))
     path = write_run(Path(output), to_record(sim, res, tomli_w.dumps(cfg.resolved)))
     return path, res
