@@ -149,10 +149,11 @@ def test_killed_run_leaves_the_earlier_file(tmp_path, short_run):
     target.write_bytes(short_run[1].read_bytes())
     before = target.read_bytes()
     proc = subprocess.Popen([sys.executable, "-m", "maglev_sym.cli", "run", str(CASE1), "-o", str(target),
-                             "--set", "run.duration=30"], cwd=REPO, stdout=subprocess.PIPE,
+                             "--set", "run.duration=30", "--set", "run.reltol=1e-9", "--set", "run.abstol=1e-11"],
+                            cwd=REPO, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT)
     try:
-        time.sleep(6.0)           # loading, equilibrium and some integration
+        time.sleep(6.0)           # loading, equilibrium and some integration (the run takes ~30 s at these tolerances)
         assert proc.poll() is None, proc.stdout.read().decode()
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(10)

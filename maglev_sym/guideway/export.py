@@ -21,7 +21,8 @@ How each part is represented (why it is cheap and exact enough):
     ``alignment_error`` reports.
   * irregularities: uniform cubic B-splines, spacing ``h_irregularity``, of the exact sum of components.
   Spline evaluation gathers the 4 coefficients of the interval with an MX index into P (floor of
-  (s - s0)/h), so its cost does not grow with the number of coefficients; ca.bspline and parametric
+  (s - s0)/h), so its cost does not grow with the number of coefficients; everything after the
+  gather is one SX Function (``local``); ca.bspline and parametric
   ca.interpolant were not used because their d/ds goes through the whole coefficient vector
   (derivative spline of all coefficients) or refits (CASADI-NOTES).
 The valid range is [s_min, s_max]; outside, the end polynomials extrapolate (do not go there).
@@ -154,14 +155,9 @@ class TrackExport:
         return j.grade0 * s + ramp_integral(u, j.blend) @ j.dgrade
 
     # ---- CasADi ----------------------------------------------------------------------------------
-    def _seg(self, P, name, base=0):
-        f = self.fields[name]
-        o = base + f.offset
-        return P[o] if f.size == 1 else P[o:o + f.size]
-
     @staticmethod
     def _ramp(u, blend):
-        """alignment.ramp as MX: max(u, 0), smoothstep-sloped for |u| < blend/2 (blend may be 0)."""
+        """alignment.ramp in CasADi: max(u, 0), smoothstep-sloped for |u| < blend/2 (blend may be 0)."""
         bl = ca.fmax(blend, 1e-12)
         t = ca.fmin(ca.fmax(u / bl + 0.5, 0), 1)
         inside = ca.logic_and(u > -blend / 2, u < blend / 2)
@@ -169,52 +165,76 @@ class TrackExport:
 
     @staticmethod
     def _ramp_integral(u, blend):
-        """alignment.ramp_integral as MX."""
+        """alignment.ramp_integral in CasADi."""
         bl = ca.fmax(blend, 1e-12)
         t = ca.fmin(ca.fmax(u / bl + 0.5, 0), 1)
         inside = ca.logic_and(u > -blend / 2, u < blend / 2)
         after = 0.5 * ca.fmax(u, 0) ** 2 + blend**2 / 40 * (u > 0)
         return ca.if_else(inside, bl**2 * (t**4 / 4 - t**5 / 10), after)
 
-    def _spline(self, s, P, grid, names, base=0):
-        """Uniform cubic B-spline values of several channels at s (spline.py), gather by MX index."""
-        x = (s - grid.s0) / grid.h
-        i = ca.fmin(ca.fmax(ca.floor(x), 0), grid.n_coef - 4)
-        B = basis(x - i)
-        out = []
-        for name in names:
-            off = base + self.fields[name].offset
-            out.append(sum(P[off + i + k] * B[k] for k in range(4)))
-        return ca.vertcat(*out)
+    @property
+    def _n_static(self) -> int:
+        """SCALARS and JOINT_FIELDS lead P and are contiguous: the part read at every s."""
+        return len(SCALARS) + len(JOINT_FIELDS) * self.max_joints
+
+    @cached_property
+    def local(self) -> ca.Function:
+        """SX: the outputs at s from the static part of P and the 4 spline coefficients per channel.
+
+        Inputs: s; ia, ii, the spline intervals (alignment, irregularity grid) holding s; the
+        gathered coefficients (4 per channel, POSITION_FIELDS then RAIL_CHANNELS); the static block.
+        The interval indices are inputs, so d/ds here is the derivative within the interval.
+        """
+        s, ia, ii = ca.SX.sym("s"), ca.SX.sym("ia"), ca.SX.sym("ii")
+        coef = ca.SX.sym("coef", 4 * (len(POSITION_FIELDS) + len(RAIL_CHANNELS)))
+        static = ca.SX.sym("static", self._n_static)
+        get = lambda name: static[self.fields[name].slice]  # noqa: E731 - leading fields: offsets are local
+        u = s - get("joint_s")
+        up = ca.fmax(u, 0)
+        phi = get("heading0") + ca.dot(get("joint_dkappa"), up**2 / 2)
+        blend = get("ramp_blend")
+        rmp = self._ramp(u, blend)
+        beta = ca.dot(get("joint_dcant"), rmp)
+        theta = -(get("grade0") + ca.dot(get("joint_dgrade"), rmp))
+        cz, sz, cy, sy, cx, sx = ca.cos(phi), ca.sin(phi), ca.cos(theta), ca.sin(theta), ca.cos(beta), ca.sin(beta)
+        Rz = ca.vertcat(ca.horzcat(cz, -sz, 0), ca.horzcat(sz, cz, 0), ca.horzcat(0, 0, 1))
+        Ry = ca.vertcat(ca.horzcat(cy, 0, sy), ca.horzcat(0, 1, 0), ca.horzcat(-sy, 0, cy))
+        Rx = ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, cx, -sx), ca.horzcat(0, sx, cx))
+        R = ca.mtimes([Rz, Ry, Rx])
+        z_small = get("grade0") * s + ca.dot(get("joint_dgrade"), self._ramp_integral(u, blend))
+
+        def spline(grid, i, c):
+            B = basis((s - grid.s0) / grid.h - i)
+            return ca.vertcat(*[sum(c[4 * j + k] * B[k] for k in range(4)) for j in range(c.shape[0] // 4)])
+
+        npos = 4 * len(POSITION_FIELDS)
+        r = spline(self.grid_a, ia, coef[:npos]) + ca.vertcat(0, 0, z_small)
+        irr = spline(self.grid_i, ii, coef[npos:])
+        g2, h = get("gauge") / 2, get("rail_height")
+        rail = ca.vertcat(ca.horzcat(0, 0), ca.horzcat(g2, -g2), ca.horzcat(h, h))
+        dR = ca.reshape(ca.jacobian(ca.vec(R), s), 3, 3)
+        outs = [r, R, ca.jacobian(r, s), dR, irr, ca.jacobian(irr, s), rail]
+        return ca.Function("track_local", [s, ia, ii, coef, static], outs,
+                           ["s", "ia", "ii", "coef", "static"], list(OUTPUTS), {"cse": True})
 
     def expressions(self, s: ca.MX, P: ca.MX, base: int = 0) -> dict[str, ca.MX]:
         """The output expressions in terms of given MX s (scalar symbol) and P.
 
         ``base``: P is a longer vector holding the track data from entry ``base`` on (a model's whole
         parameter vector). Indexing it in place matters: slicing the tail out first copies all
-        ~37 000 numbers on every evaluation (about half of the bogie model's residual time).
+        ~37 000 numbers on every evaluation. Only the interval lookup is MX (one gather of the
+        4 coefficients per channel at a computed index); the rest is the SX Function ``local``, so
+        that the generated C is straight-line arithmetic: written all in MX, the lookup cost about
+        5 us per station, six times the rest of the bogie model's residual.
         """
-        _seg = lambda P, name: self._seg(P, name, base)  # noqa: E731
-        u = s - _seg(P, "joint_s")
-        up = ca.fmax(u, 0)
-        phi = _seg(P, "heading0") + ca.dot(_seg(P, "joint_dkappa"), up**2 / 2)
-        rmp = self._ramp(u, _seg(P, "ramp_blend"))
-        beta = ca.dot(_seg(P, "joint_dcant"), rmp)
-        theta = -(_seg(P, "grade0") + ca.dot(_seg(P, "joint_dgrade"), rmp))
-        cz, sz, cy, sy, cx, sx = ca.cos(phi), ca.sin(phi), ca.cos(theta), ca.sin(theta), ca.cos(beta), ca.sin(beta)
-        Rz = ca.vertcat(ca.horzcat(cz, -sz, 0), ca.horzcat(sz, cz, 0), ca.horzcat(0, 0, 1))
-        Ry = ca.vertcat(ca.horzcat(cy, 0, sy), ca.horzcat(0, 1, 0), ca.horzcat(-sy, 0, cy))
-        Rx = ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, cx, -sx), ca.horzcat(0, sx, cx))
-        R = ca.mtimes([Rz, Ry, Rx])
-        blend, dgrade = _seg(P, "ramp_blend"), _seg(P, "joint_dgrade")
-        z_small = _seg(P, "grade0") * s + ca.dot(dgrade, self._ramp_integral(u, blend))
-        r = self._spline(s, P, self.grid_a, POSITION_FIELDS, base) + ca.vertcat(0, 0, z_small)
-        irr = self._spline(s, P, self.grid_i, RAIL_CHANNELS, base)
-        g2, h = _seg(P, "gauge") / 2, _seg(P, "rail_height")
-        rail = ca.vertcat(ca.horzcat(0, 0), ca.horzcat(g2, -g2), ca.horzcat(h, h))
-        dR = ca.reshape(ca.jacobian(ca.vec(R), s), 3, 3)
-        return {"r": r, "R": R, "dr": ca.jacobian(r, s), "dR": dR, "irr": irr,
-                "dirr": ca.jacobian(irr, s), "rail": rail}
+        def interval(grid):
+            return ca.fmin(ca.fmax(ca.floor((s - grid.s0) / grid.h), 0), grid.n_coef - 4)
+
+        ia, ii = interval(self.grid_a), interval(self.grid_i)
+        idx = [base + self.fields[name].offset + ia + k for name in POSITION_FIELDS for k in range(4)]
+        idx += [base + self.fields[name].offset + ii + k for name in RAIL_CHANNELS for k in range(4)]
+        out = self.local(s, ia, ii, P[ca.vertcat(*idx)], P[base:base + self._n_static])
+        return dict(zip(OUTPUTS, out))
 
     def function(self, name: str = "track") -> ca.Function:
         """ca.Function name(s, P) -> (r, R, dr, dR, irr, dirr, rail)."""

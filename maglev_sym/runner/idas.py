@@ -28,17 +28,39 @@ DEFAULTS = {"reltol": 1e-8, "abstol": 1e-10, "max_num_steps": 100000, "linear_so
             "suppress_algebraic": True}
 
 
-def _evaluate_outputs(model, t, x, z, P):
-    n = len(t)
-    shapes = model.manifest["outputs"]
-    # a plain loop: building Function.map of the external costs ~1 s, and tiling p would copy the
-    # ~37 000 track numbers per point; one call costs ~0.15 ms on the bogie model
-    rows = [model.outputs(t=t[k], x=x[k], z=z[k], p=P) for k in range(n)]
+def _evaluate_outputs(model, t, x, z, p):
+    """Every named output at each point (t[k], x[k], z[k]): {name: (n, rows) or (n, rows, cols)}.
+
+    Through ``Function.buffer()``: the inputs and outputs are bound once to numpy memory and each
+    point is one call into the library (~3 us on the bogie model; a plain Python call costs ~0.15 ms,
+    most of it converting the ~37 000 parameters and the results between numpy and DM).
+    """
+    f, n = model.outputs, len(t)
+    buf, call = f.buffer()
+    tk, xk, zk = np.zeros(1), np.zeros(x.shape[1]), np.zeros(z.shape[1])
+    pk = np.ascontiguousarray(p, dtype=float).ravel()
+    for i, a in enumerate((tk, xk, zk, pk)):
+        buf.set_arg(i, memoryview(a))
+    nnz = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
+    for i, a in enumerate(nnz):
+        buf.set_res(i, memoryview(a))
+    rows = [np.empty((n, a.size)) for a in nnz]
+    for k in range(n):
+        tk[0] = t[k]
+        xk[:] = x[k]
+        zk[:] = z[k]
+        call()
+        for a, r in zip(nnz, rows):
+            r[k] = a
     out = {}
-    for k in model.output_names:
-        r, c = shapes[k]
-        arr = np.array([np.asarray(row[k]) for row in rows], dtype=float).reshape((n, r, c))
-        out[k] = arr[:, :, 0] if c == 1 else arr
+    for i in range(f.n_out()):
+        sp = f.sparsity_out(i)
+        r, c = sp.shape
+        dense = np.zeros((n, r * c))
+        # CasADi stores nonzeros column by column: their positions in the column-major dense layout
+        dense[:, np.asarray(sp.get_col(), dtype=int) * r + np.asarray(sp.row(), dtype=int)] = rows[i]
+        arr = dense.reshape((n, c, r)).transpose(0, 2, 1)
+        out[f.name_out(i)] = arr[:, :, 0] if c == 1 else arr
     return out
 
 
@@ -60,7 +82,7 @@ def simulate(model, t_end: float, dt_out: float, x0=None, p=None, *, t0: float =
     x, z = consistent_state(model, t0, x0, p, z0)
     P = ca.DM(p)
     ts, xs, zs = [grid[:1]], [x[None, :]], [z[None, :]]
-    outs = [_evaluate_outputs(model, grid[:1], x[None, :], z[None, :], P)]  # once per point: stop hook and result
+    outs = [_evaluate_outputs(model, grid[:1], x[None, :], z[None, :], p)]  # once per point: stop hook and result
     stats = {"n_steps": 0, "n_res_evals": 0, "n_jac_evals": 0, "chunks": 0}
     status = "ok"
     i = 0
@@ -82,7 +104,7 @@ def simulate(model, t_end: float, dt_out: float, x0=None, p=None, *, t0: float =
             stats[key] += int(st.get(name, 0))
         stats["chunks"] += 1
         xc, zc = np.asarray(sol["xf"]).T, np.asarray(sol["zf"]).T
-        oc = _evaluate_outputs(model, seg[1:], xc, zc, P)
+        oc = _evaluate_outputs(model, seg[1:], xc, zc, p)
         hit = stop(seg[1:], oc) if stop is not None else None
         if hit is not None:
             k, reason = hit
