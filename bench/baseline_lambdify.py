@@ -4,17 +4,22 @@ What a user without this toolkit's code generation and IDAS coupling would do wi
 lambdify them and hand an ODE right-hand side to SciPy's BDF. How the equations get here:
 
 * SymPy expressions. The vehicle DAE (vehicle/model.py) is one SX Function ``vehicle_sx(t, x, z,
-  p_sx)`` -> (ode, alg, outputs...) plus the guideway lookup (MX, below). Its algorithm (CasADi's
-  list of scalar operations) is walked into SymPy (sx_sympy.py), values used more than once
-  becoming named subexpressions; the model's Jacobian blocks come the same way from
-  ``vehicle_sx_jac``. Both are found inside the model's own ``dae``/``jac_dae`` Functions, so
-  these are the equations the compiled library evaluates, not a re-derivation.
+  p_sx)`` -> (ode, alg, outputs...) plus the guideway lookup (MX, below), whose values at the
+  stations enter through p_sx. Its algorithm (CasADi's list of scalar operations) is walked into
+  SymPy (sx_sympy.py), values used more than once becoming named subexpressions; the model's
+  Jacobian blocks (d/dT included) come the same way from ``vehicle_sx_jac``. Both are found inside
+  the model's own ``dae``/``jac_dae`` Functions, so these are the equations the compiled library
+  evaluates, not a re-derivation.
 * lambdify: ``sympy.lambdify(args, exprs, modules="math", cse=<those subexpressions>)`` with
-  scalar (list) arguments: one Python function each for ode, alg, d(ode)/dx, d(ode)/dz, d(alg)/dx,
-  d(alg)/dz (sparse nonzeros, scattered into dense numpy arrays).
-* The track. Each station's 32 track values T(s) are algebraic variables with T - track(s) = 0;
-  track(s) is evaluated in numpy from the same parameter vector P (track_numpy.py: the same
-  spline gather and joint formulas as guideway/export.py, with dT/ds for the Jacobian).
+  scalar (list) arguments: one Python function each for ode, alg, d(ode)/dx, d(ode)/dz, d(ode)/dT,
+  d(alg)/dx, d(alg)/dz, d(alg)/dT (sparse nonzeros, scattered into dense numpy arrays).
+* The track. Only each station's s is an algebraic variable; its 32 track values T(s) are inputs
+  of the SX part, the tail of p_sx = (named parameters, gauge, rail height, T at station 0, T at
+  station 1, ...). Per evaluation T and dT/ds are computed in numpy at the stations z[s_cols] from
+  the same parameter vector P (track_numpy.py: the same spline gather and joint formulas as
+  guideway/export.py) and p_sx is assembled from them. Through T, both ode (coil currents depend on
+  the gaps) and alg depend on s: their z-Jacobians get the chain-rule term, as in the model,
+  d/dz = J_z + J_T blockdiag(dT/ds) E (E picks the station columns of z).
 * ODE for solve_ivp. x' = ode(t, x, z(t, x)) where z solves alg(t, x, z) = 0: per right-hand-side
   call, Newton (chord) iterations from the previous call's z with a dense LU of dalg/dz. The ODE
   Jacobian for BDF is analytic by the implicit function theorem, J = ode_x - ode_z (alg_z^-1 alg_x).
@@ -61,28 +66,26 @@ class LambdifyModel:
         n_named = len(cm.p_names)
         ex = sim.model.track
         p = np.asarray(sim.p, dtype=float)
-        # vehicle_sx's p: the named parameters, then gauge and rail height (model.py, VehicleModel.dae)
-        p_sx = np.concatenate([p[:n_named], [p[n_named + ex.fields["gauge"].offset],
-                                             p[n_named + ex.fields["rail_height"].offset]]])
-        if body.nnz_in(3) != p_sx.size:
-            raise RuntimeError(f"vehicle_sx takes {body.nnz_in(3)} parameters, expected {p_sx.size}")
-        self.p, self.p_sx, self.pl = p, p_sx, p_sx.tolist()
-        self.track = TrackNumpy(ex, p, n_named)
         meta = cm.manifest["meta"]
         self.s_cols = np.array(meta["station_columns"], dtype=int)
-        n_alg = f.sparsity_out(1).shape[0]
-        self.rows = n_alg - self.nz + self.s_cols
         self.n_track = int(meta["n_track"])
-        self.T_rows = (self.rows[:, None] + 1 + np.arange(self.n_track)[None, :]).ravel()
-        self.T_cols = np.repeat(self.s_cols, self.n_track)
+        # vehicle_sx's p: the named parameters, gauge and rail height, then T at every station
+        # (model.py, VehicleModel.dae); the fixed head once, T appended per evaluation (track_p)
+        self.p_head = np.concatenate([p[:n_named], [p[n_named + ex.fields["gauge"].offset],
+                                                    p[n_named + ex.fields["rail_height"].offset]]]).tolist()
+        n_p_sx = len(self.p_head) + self.n_track * self.s_cols.size
+        if body.nnz_in(3) != n_p_sx:
+            raise RuntimeError(f"vehicle_sx takes {body.nnz_in(3)} parameters, expected {n_p_sx}")
+        self.p = p
+        self.track = TrackNumpy(ex, p, n_named)
 
         syms = [[sp.Symbol("t_")], [sp.Symbol(f"x_{i}") for i in range(self.nx)],
-                [sp.Symbol(f"z_{i}") for i in range(self.nz)], [sp.Symbol(f"p_{i}") for i in range(p_sx.size)]]
+                [sp.Symbol(f"z_{i}") for i in range(self.nz)], [sp.Symbol(f"p_{i}") for i in range(n_p_sx)]]
         args = [syms[0][0], syms[1], syms[2], syms[3]]
         t1 = time.perf_counter()
         rb, eb = to_sympy(body, syms, [0, 1], "w")
-        # vehicle_sx_jac outputs: d(ode)/d(t, x, z), d(alg)/d(t, x, z)
-        rj, ej = to_sympy(bjac, syms, [1, 2, 4, 5], "v")
+        # vehicle_sx_jac outputs: d(ode)/d(t, x, z, T), d(alg)/d(t, x, z, T)
+        rj, ej = to_sympy(bjac, syms, [1, 2, 3, 5, 6, 7], "v")
         t2 = time.perf_counter()
 
         def lam(repl, exprs):
@@ -92,7 +95,7 @@ class LambdifyModel:
 
         self.F_ode, self.F_alg = lam(rb, eb[0]), lam(rb, eb[1])
         self.blocks = {}
-        for name, k in (("ode_x", 1), ("ode_z", 2), ("alg_x", 4), ("alg_z", 5)):
+        for name, k in (("ode_x", 1), ("ode_z", 2), ("ode_T", 3), ("alg_x", 5), ("alg_z", 6), ("alg_T", 7)):
             spx = bjac.sparsity_out(k)
             r, c = spx.get_triplet()
             self.blocks[name] = (lam(rj, ej[k]), np.array(r, dtype=int), np.array(c, dtype=int), spx.shape)
@@ -105,42 +108,58 @@ class LambdifyModel:
         self.deadline = None
         self.t_reached = 0.0
         self.z_last = None
+        self._track_last = None
 
     # -- pieces --------------------------------------------------------------------------------------
-    def _block(self, name, t, xl, zl):
+    def track_p(self, z):
+        """vehicle_sx's p at the stations of ``z`` (as a list) and dT/ds there, (n_stations, 32).
+        The last stations' values are kept: each Newton solve starts where the previous call's ended."""
+        s = z[self.s_cols]
+        if self._track_last is not None and np.array_equal(s, self._track_last[0]):
+            return self._track_last[1], self._track_last[2]
+        t0 = time.perf_counter()
+        T, dT = self.track(s)
+        self.timers["track_s"] += time.perf_counter() - t0
+        pl = self.p_head + T.ravel().tolist()
+        self._track_last = (s.copy(), pl, dT)
+        return pl, dT
+
+    def _block(self, name, t, xl, zl, pl):
         fn, r, c, shape = self.blocks[name]
         M = np.zeros(shape)
         t0 = time.perf_counter()
-        M[r, c] = fn(t, xl, zl, self.pl)
+        M[r, c] = fn(t, xl, zl, pl)
         self.timers["lambdified_s"] += time.perf_counter() - t0
         return M
 
-    def alg(self, t, x, z):
-        self.counts["alg"] += 1
-        xl, zl = x.tolist(), z.tolist()
-        t0 = time.perf_counter()
-        a = np.array(self.F_alg(t, xl, zl, self.pl))
-        t1 = time.perf_counter()
-        T, dT = self.track(z[self.s_cols])
-        self.timers["lambdified_s"] += t1 - t0
-        self.timers["track_s"] += time.perf_counter() - t1
-        a[self.T_rows] -= T.ravel()
-        return a, dT
-
-    def alg_z(self, t, x, z, dT):
-        self.counts["alg_z"] += 1
-        J = self._block("alg_z", t, x.tolist(), z.tolist())
-        J[self.T_rows, self.T_cols] -= dT.ravel()
+    def _z_block(self, out, t, xl, zl, pl, dT):
+        """d(out)/dz of the model: the SX part's own d/dz plus d/dT dT/ds in the station columns."""
+        J = self._block(f"{out}_z", t, xl, zl, pl)
+        JT = self._block(f"{out}_T", t, xl, zl, pl)
+        J[:, self.s_cols] += np.einsum("rkj,kj->rk", JT.reshape(JT.shape[0], *dT.shape), dT)
         return J
+
+    def alg(self, t, x, z):
+        """(alg, p_sx, dT/ds) at (t, x, z)."""
+        self.counts["alg"] += 1
+        pl, dT = self.track_p(z)
+        t0 = time.perf_counter()
+        a = np.array(self.F_alg(t, x.tolist(), z.tolist(), pl))
+        self.timers["lambdified_s"] += time.perf_counter() - t0
+        return a, pl, dT
+
+    def alg_z(self, t, x, z, pl, dT):
+        self.counts["alg_z"] += 1
+        return self._z_block("alg", t, x.tolist(), z.tolist(), pl, dT)
 
     def solve_z(self, t, x, z, tol=1e-10, max_iter=30):
         """z with alg(t, x, z) = 0: chord Newton from ``z`` with dalg/dz factored once."""
         z = np.array(z, dtype=float)
         lu = None
         for _ in range(max_iter):
-            a, dT = self.alg(t, x, z)
+            a, pl, dT = self.alg(t, x, z)
             if lu is None:
-                J = self.alg_z(t, x, z, dT)
+                J = self.alg_z(t, x, z, pl, dT)
                 t0 = time.perf_counter()
                 lu = sla.lu_factor(J)
                 self.timers["lu_s"] += time.perf_counter() - t0
@@ -161,8 +180,9 @@ class LambdifyModel:
         z = self.solve_z(t, x, self.z_last)
         self.z_last = z
         self.t_reached = max(self.t_reached, float(t))
+        pl, _ = self.track_p(z)
         t0 = time.perf_counter()
-        out = np.array(self.F_ode(t, x.tolist(), z.tolist(), self.pl))
+        out = np.array(self.F_ode(t, x.tolist(), z.tolist(), pl))
         self.timers["lambdified_s"] += time.perf_counter() - t0
         return out
 
@@ -170,10 +190,10 @@ class LambdifyModel:
         self.counts["jac"] += 1
         z = self.solve_z(t, x, self.z_last)
         xl, zl = x.tolist(), z.tolist()
-        _, dT = self.alg(t, x, z)
-        A = self.alg_z(t, x, z, dT)
-        return self._block("ode_x", t, xl, zl) - self._block("ode_z", t, xl, zl) @ np.linalg.solve(
-            A, self._block("alg_x", t, xl, zl))
+        pl, dT = self.track_p(z)
+        A = self.alg_z(t, x, z, pl, dT)
+        return self._block("ode_x", t, xl, zl, pl) - self._z_block("ode", t, xl, zl, pl, dT) @ np.linalg.solve(
+            A, self._block("alg_x", t, xl, zl, pl))
 
     # -- checks and the run ------------------------------------------------------------------------------
     def check_equations(self, t, x, z) -> dict:
@@ -181,15 +201,16 @@ class LambdifyModel:
         and the numpy track against the model's CasADi track functions."""
         u = np.zeros(0)
         ref = self.cm.dae(t=t, x=x, z=z, p=self.p, u=u)
-        a, dT = self.alg(t, x, z)
+        a, pl, dT = self.alg(t, x, z)
         J = self.cm.jac_dae(t=t, x=x, z=z, p=self.p, u=u, out_ode=0, out_alg=0, out_quad=0, out_zero=0)
         xl, zl = x.tolist(), z.tolist()
-        ode = np.array(self.F_ode(t, xl, zl, self.pl))
+        ode = np.array(self.F_ode(t, xl, zl, pl))
         rel = lambda a_, b_: float(np.abs(a_ - b_).max() / max(1.0, np.abs(b_).max()))  # noqa: E731
         out = {"ode": rel(ode, np.asarray(ref["ode"]).ravel()), "alg": rel(a, np.asarray(ref["alg"]).ravel()),
-               "alg_z": rel(self.alg_z(t, x, z, dT), np.asarray(J["jac_alg_z"]))}
-        for name in ("ode_x", "ode_z", "alg_x"):
-            out[name] = rel(self._block(name, t, xl, zl), np.asarray(J[f"jac_{name}"]))
+               "alg_z": rel(self.alg_z(t, x, z, pl, dT), np.asarray(J["jac_alg_z"])),
+               "ode_z": rel(self._z_block("ode", t, xl, zl, pl, dT), np.asarray(J["jac_ode_z"]))}
+        for name in ("ode_x", "alg_x"):
+            out[name] = rel(self._block(name, t, xl, zl, pl), np.asarray(J[f"jac_{name}"]))
         s = z[self.s_cols]
         out["track"] = check(self.track, self.track_values, self.track_slopes, self.p, list(s) + list(s + 3.3))
         return out

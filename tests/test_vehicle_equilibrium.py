@@ -35,3 +35,28 @@ def test_equilibrium_stays_put(sim):
     # and it moved along the track at the case's speed
     s = res.outputs["frame_station"][:, 0]
     np.testing.assert_allclose(s[-1] - s[0], 10.0 * 30 / 3.6, rtol=1e-6)
+
+
+def test_equilibrium_is_shared_by_roughness_realisations():
+    """With the irregularities faded in ahead of the vehicle, every realisation starts from the same
+    equilibrium, that of the smooth guideway (vehicle/setup.py); the per-process cache returns what a
+    fresh solve gives, bit for bit. Without a fade the start sees the roughness: its own solve."""
+    from maglev_sym.vehicle import setup
+    from maglev_sym.vehicle.config import load_config
+    from maglev_sym.vehicle.run import prepare_run
+
+    case = "studies/paper_case1.toml"
+    seeds = {"guideway.irregularities.vertical_roughness.seed_left": 5,
+             "guideway.irregularities.vertical_roughness.seed_right": 6}
+    a = prepare_run(load_config(case), log=lambda *_: None)
+    b = prepare_run(load_config(case, seeds), log=lambda *_: None)
+    assert not np.array_equal(a.p, b.p)
+    assert np.array_equal(a.x0, b.x0)
+    setup._EQUILIBRIA.clear()
+    fresh = prepare_run(load_config(case, seeds), log=lambda *_: None)
+    assert np.array_equal(fresh.x0, b.x0)
+    smooth = prepare_run(load_config(case, {"run.irregularities": False}), log=lambda *_: None)
+    assert np.array_equal(smooth.x0, a.x0)
+    # a guideway whose roughness is not faded (run configs always fade it): the start sees it
+    unfaded = prepare(load_guideway(STUDY, irregularities=True), 30 / 3.6, start=20.0, log=lambda *_: None)
+    assert not np.allclose(unfaded.x0, a.x0, rtol=1e-6, atol=0)

@@ -7,8 +7,8 @@ Layout of one model under a directory (``generated/<model>/``):
                    the optimisation level on large flat functions, run time of a cold function hardly matters
   manifest.json    names and sizes of states, algebraic variables and parameters, the input hash,
                    tool versions, the C file's sha256 (committed)
-  build/<model>.so compiled on first load from the C, keyed by the C's sha256 (not committed:
-                   a binary is specific to the machine)
+  build/<model>.so compiled on first load from the C, keyed by the C's sha256 and the compiler
+                   flags (not committed: a binary is specific to the machine)
 
 Like acados, the manifest's ``hash`` is of the model's *inputs* (its description and the source of
 the code that derives it); the loader compares it with the hash of the inputs it is asked for and
@@ -26,8 +26,10 @@ from pathlib import Path
 
 import casadi as ca
 
-# -O1: the generated C of a vehicle is large and flat; -O2 costs several times the compile time
-CFLAGS = ("-O1", "-fPIC")
+# -O2 for the hot part (residual, outputs): about 12% faster residuals than -O1 on the vehicle
+# models (bogie 12.2 -> 10.3 us, car 47.7 -> 42.3 us) for under a second more gcc; the cold part (the
+# Jacobian) stays at -O0, where its size makes gcc slow (library docstring)
+CFLAGS = ("-O2", "-fPIC")
 COLD_CFLAGS = ("-O0", "-fPIC")
 
 
@@ -132,7 +134,8 @@ class GeneratedLibrary:
 
     @property
     def so_path(self) -> Path:
-        key = hashlib.sha256((self.manifest["c_sha256"] + self.manifest.get("cold_sha256", "")).encode()).hexdigest()
+        key = hashlib.sha256((self.manifest["c_sha256"] + self.manifest.get("cold_sha256", "")
+                              + repr((CFLAGS, COLD_CFLAGS))).encode()).hexdigest()
         return self.directory / "build" / f"{self.name}-{key[:16]}.so"
 
     def shared_library(self) -> Path:

@@ -217,9 +217,14 @@ def apply_overrides(doc: dict, overrides: dict) -> dict:
 
 
 def load_config(path, overrides: dict | None = None) -> RunConfig:
+    """The RunConfig of a TOML file with dotted-path ``overrides`` (``--set``); ``guideway.*``
+    overrides apply to the guideway file a config names too (it is inlined first)."""
     path = Path(path)
     doc = read_toml(path, "config")
-    return config_from_dict(apply_overrides(doc, overrides or {}), base_dir=path.parent)
+    overrides = overrides or {}
+    if any(k.split(".")[0] == "guideway" for k in overrides):
+        doc = inline_guideway(doc, path.parent)
+    return config_from_dict(apply_overrides(doc, overrides), base_dir=path.parent)
 
 
 def read_toml(path: Path, field: str) -> dict:

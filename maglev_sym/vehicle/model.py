@@ -7,13 +7,17 @@ A magnet may be split into ``segments`` along its length, each with its own gap 
 (short-wavelength averaging); the coil is one circuit, driven by the segment-mean gap and rate.
 
 Stations are algebraic variables. Each magnet segment and each side frame (for the LIM thrust) has
-a station s and the track quantities there, T(s) = (r, A_t, dr/ds, dA_t/ds, f, f'), as algebraic
-variables with the equations x'(s) = 0 (REFERENCE section 1: the along-track error driven to zero,
-here by IDAS's own Newton iteration) and T - track(s) = 0. Why: the track lookup indexes the spline
-coefficients in p with a computed index, which only CasADi's MX can express; everything else is then
-one SX function of (t, x, z, p) whose sparse Jacobian CasADi forms compactly, and the track enters
-the Jacobian only through d track/ds. Deriving the whole DAE in MX instead made C files of several
-MB per bogie (derivatives of every kernel call in many directions) that took minutes to compile.
+a station s, an algebraic variable with the equation x'(s) = 0 (REFERENCE section 1: the along-track
+error driven to zero, here by IDAS's own Newton iteration). The track quantities there,
+T(s) = (r, A_t, dr/ds, dA_t/ds, f, f'), come from the guideway lookup (guideway/export.py) and enter
+the rest of the model as inputs of one SX function of (t, x, z, p, T). Why: the lookup indexes the
+spline coefficients in p with a computed index, which only CasADi's MX can express; the SX part
+then has a sparse Jacobian CasADi forms compactly, and the track enters the Jacobian only through
+the chain rule d/ds = d/dT dT/ds. Deriving the whole DAE in MX instead made C files of several MB
+per bogie (derivatives of every kernel call in many directions) that took minutes to compile.
+(Until 2026-12 the 32 track values per station were algebraic variables too, with T - track(s) = 0:
+198 of the bogie's 216 algebraic unknowns, which IDAS carried through every vector operation and
+linear solve.)
 
 Extra differential states per magnet: coil current i and the controller's integral state z.
 Parameters: the System's, then ``magnet.*`` (one magnet design), ``control.*`` (one controller),
@@ -90,11 +94,7 @@ class VehicleModel:
         return [f"{m.name}.{s}" for m in self.layout.magnets for s in ("i", "z")]
 
     def extra_algebraic(self):
-        names = []
-        for st in self.stations:
-            names.append(f"{st.name}.s")
-            names += [f"{st.name}.{f}[{k}]" for f, n in TRACK_FIELDS for k in range(n)]
-        return names
+        return [f"{st.name}.s" for st in self.stations]
 
     @cached_property
     def recipe(self) -> ModelRecipe:
@@ -116,48 +116,44 @@ class VehicleModel:
 
     # -- assembly ----------------------------------------------------------------------------------
     def dae(self) -> DAE:
+        n_st = len(self.stations)
+        # p of the SX part: the named parameters, gauge and rail height, then T at every station
         form = Formulation(self.layout.system, CasadiBackend(ca.SX), self.extra_states(), self.extra_parameters(),
-                           ("rail", 2), self.extra_algebraic())
+                           ("rail_and_track", 2 + N_TRACK * n_st), self.extra_algebraic())
         sx = form.dae(self._extension)
         n_named = len(sx.p_names)
         fields = self.track.fields
         t, x, z = ca.MX.sym("t"), ca.MX.sym("x", sx.x.shape[0]), ca.MX.sym("z", sx.z.shape[0])
         p = ca.MX.sym("p", n_named + self.track.size)
         rail = ca.vertcat(p[n_named + fields["gauge"].offset], p[n_named + fields["rail_height"].offset])
-        p_sx = ca.vertcat(p[:n_named], rail)
-        names = list(sx.outputs)
-        # cse: the kernels' expressions repeat across bodies and magnets; CasADi's SX CSE removes ~20%
-        # of the Jacobian's operations
-        body = ca.Function("vehicle_sx", [sx.t, sx.x, sx.z, sx.p], [sx.ode, sx.alg] + [sx.outputs[k] for k in names],
-                           {"cse": True})
-        jac = ca.Function("vehicle_sx_jac", [sx.t, sx.x, sx.z, sx.p],
-                          [ca.jacobian(e, v) for e in (sx.ode, sx.alg) for v in (sx.t, sx.x, sx.z)], {"cse": True})
-        res = body(t, x, z, p_sx)
-        ode, alg, outs = res[0], res[1], dict(zip(names, res[2:]))
-        # track rows: alg[T rows] = T - track(s); their z-derivative: I (from the SX part) - dtrack/ds
         # the track functions take the whole p and index its tail in place (export.expressions)
         s_sym, p_sym = ca.MX.sym("s"), ca.MX.sym("p", p.shape[0])
         e = self.track.expressions(s_sym, p_sym, base=n_named)
         T_expr = ca.vertcat(*[ca.vec(e[k]) for k, _ in TRACK_FIELDS])
         T = ca.Function("track_values", [s_sym, p_sym], [T_expr])
         dT = ca.Function("track_slopes", [s_sym, p_sym], [ca.jacobian(T_expr, s_sym)])
-        nz0 = sx.z.shape[0] - len(self.extra_algebraic())
-        n_alg = sx.alg.shape[0]
-        s_cols = [nz0 + k * (1 + N_TRACK) for k in range(len(self.stations))]
-        rows = [n_alg - sx.z.shape[0] + c for c in s_cols]  # alg rows mirror the extra z layout
-        T_all, dT_all = [], []
-        for c in s_cols:
-            T_all.append(T(z[c], p))
-            dT_all.append(dT(z[c], p))
-        n_st, nz = len(s_cols), sx.z.shape[0]
-        S = ca.DM(ca.Sparsity.triplet(n_alg, N_TRACK * n_st,
-                                      [r + 1 + i for r in rows for i in range(N_TRACK)],
-                                      list(range(N_TRACK * n_st))), 1.0)
+        nz = sx.z.shape[0]
+        s_cols = list(range(nz - n_st, nz))
+        T_all = ca.vertcat(*[T(z[c], p) for c in s_cols])
+        p_sx = ca.vertcat(p[:n_named], rail, T_all)
+        names = list(sx.outputs)
+        # cse: the kernels' expressions repeat across bodies and magnets; CasADi's SX CSE removes ~20%
+        # of the Jacobian's operations
+        body = ca.Function("vehicle_sx", [sx.t, sx.x, sx.z, sx.p], [sx.ode, sx.alg] + [sx.outputs[k] for k in names],
+                           {"cse": True})
+        T_sym = sx.p[n_named + 2:]
+        jac = ca.Function("vehicle_sx_jac", [sx.t, sx.x, sx.z, sx.p],
+                          [ca.jacobian(e, v) for e in (sx.ode, sx.alg) for v in (sx.t, sx.x, sx.z, T_sym)],
+                          {"cse": True})
+        res = body(t, x, z, p_sx)
+        ode, alg, outs = res[0], res[1], dict(zip(names, res[2:]))
+        # d/dz = the SX part's own d/dz plus, through the stations, d/dT dT/ds (one column per station)
+        J = dict(zip([f"jac_{o}_{v}" for o in ("ode", "alg") for v in ("t", "x", "z", "T")], jac(t, x, z, p_sx)))
         E = ca.DM(ca.Sparsity.triplet(n_st, nz, list(range(n_st)), s_cols), 1.0)
-        alg = alg - ca.mtimes(S, ca.vertcat(*T_all))
-        J = jac(t, x, z, p_sx)
-        blocks = dict(zip([f"jac_{o}_{v}" for o in ("ode", "alg") for v in ("t", "x", "z")], J))
-        blocks["jac_alg_z"] = blocks["jac_alg_z"] - ca.mtimes([S, ca.diagcat(*dT_all), E])
+        dT_all = ca.diagcat(*[dT(z[c], p) for c in s_cols])
+        blocks = {f"jac_{o}_{v}": J[f"jac_{o}_{v}"] for o in ("ode", "alg") for v in ("t", "x")}
+        for o in ("ode", "alg"):
+            blocks[f"jac_{o}_z"] = J[f"jac_{o}_z"] + ca.mtimes([J[f"jac_{o}_T"], dT_all, E])
         meta = dict(sx.meta, magnets=self.magnet_names, stations=[s.name for s in self.stations],
                     segments=self.segments, n_track=N_TRACK, station_columns=s_cols, track_layout=self.track.describe())
         return DAE(t, x, z, p, ode, alg, outs, sx.x_names, sx.z_names, sx.p_names, sx.p_defaults,
@@ -165,7 +161,7 @@ class VehicleModel:
 
     def _extension(self, form: Formulation):
         """SX: gaps from the station variables, magnet forces, coil circuits, control, thrust."""
-        gauge, height = form.tail[0], form.tail[1]
+        gauge, height, T_in = form.tail[0], form.tail[1], form.tail[2:]
         mpar = form.named(*[f"magnet.{n}" for n in MAGNET_PAR])
         cpar = form.named(*[f"control.{n}" for n in VOLTAGE_CTRL_PAR])
         speed, s0, kp, kd, mass = (form.named(f"drive.{n}") for n in DRIVE_PAR)
@@ -176,10 +172,10 @@ class VehicleModel:
         seg_par = ca.vertcat(mpar[0], mpar[1] / n, mpar[2:])  # each segment: 1/n of the pole area
         alg, gaps_at = [], {}
         for k, st in enumerate(self.stations):
-            zk = form.z_extra[k * (1 + N_TRACK):(k + 1) * (1 + N_TRACK)]
-            tr, off = {}, 1
+            Tk = T_in[k * N_TRACK:(k + 1) * N_TRACK]
+            tr, off = {}, 0
             for f, size in TRACK_FIELDS:
-                tr[f] = zk[off:off + size]
+                tr[f] = Tk[off:off + size]
                 off += size
             irr, dirr = tr["irr"], tr["dirr"]
             rail = ca.vertcat(0, gauge / 2 if st.rail == 0 else -gauge / 2, height) + \
@@ -188,8 +184,7 @@ class VehicleModel:
             out = gap(q=form.q[st.body], v=form.v[st.body], a=form.a[st.body], sm=ca.DM(st.point), r=tr["r"],
                       R=tr["R"], dr=tr["dr"], dR=tr["dR"], rail=rail, drail=drail)
             alg.append(out["rp"][0])                   # x'(s) = 0 defines the station
-            alg += [zk[i] for i in range(1, 1 + N_TRACK)]  # T - track(s): track(s) is subtracted in dae()
-            gaps_at[st.name] = (zk[0], out, ca.reshape(tr["R"], 3, 3))
+            gaps_at[st.name] = (form.z_extra[k], out, ca.reshape(tr["R"], 3, 3))
         cols = {key: [] for key in MAGNET_OUTPUTS}
         ode = []
         for k, m in enumerate(self.layout.magnets):
@@ -227,14 +222,8 @@ class VehicleModel:
 
     # -- numeric helpers ---------------------------------------------------------------------------
     def z_guess(self, compiled, p, s_ref0: float) -> np.ndarray:
-        """Algebraic start values: stations at their nominal offsets, track values there."""
+        """Algebraic start values: zero accelerations and multipliers, stations at their nominal offsets."""
         z = np.zeros(compiled.nz)
-        P = p[len(compiled.p_names):]
-        T = self.track.track
         for c, st in zip(compiled.manifest["meta"]["station_columns"], self.stations):
-            s = s_ref0 + st.x
-            tr = T(s=s, P=P)
-            vals = np.concatenate([np.asarray(ca.vec(tr[f])).ravel() for f, _ in TRACK_FIELDS])
-            z[c] = s
-            z[c + 1:c + 1 + N_TRACK] = vals
+            z[c] = s_ref0 + st.x
         return z
