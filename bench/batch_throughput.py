@@ -11,9 +11,12 @@ table row (``--header`` adds the header):
     | batch throughput, 16 runs x 2.5 s (bench_mc16) | a runs/s | b runs/s | b/a x (target >= 1.8; 2 busy loops ...: c x) |
 
 The issue's target is >= 1.8x on 2 workers; on a machine whose 2 cores are shared with other work
-the ratio measures the share of the second core this benchmark got, so the row also gives the
-speed-up of two plain busy loops over one, measured just before and after (its minimum): the
-ceiling of the ratio on the machine as it is.
+the ratio measures the share of the second core this benchmark got, so the row also gives two
+ceilings measured in the same run: the same runs in 2 plain processes (half each) against 1, no
+Dask (what the machine gives this workload: the engine cannot beat it), and two busy loops against
+one, before and after (their minimum; these miss the cache and memory contention of real runs).
+This virtual machine's hypervisor takes CPU away when both vCPUs are busy (top showed 30% steal
+time with 2 workers running), so all three ratios move from run to run.
 """
 from __future__ import annotations
 
@@ -56,6 +59,34 @@ def _spin(n: int) -> float:
     return time.perf_counter() - t0
 
 
+def _plain_runs(args) -> float:
+    """Seconds to run ``runs`` one after the other in this process (no Dask), to throwaway files."""
+    runs, warm = args
+    from maglev_sym.batch.engine import execute_run
+    with tempfile.TemporaryDirectory(prefix="maglev-bench-") as tmp:
+        if warm:
+            execute_run(runs[0][0], runs[0][1], str(Path(tmp) / "warm.h5"))
+        t0 = time.perf_counter()
+        for k, (resolved, base_dir) in enumerate(runs):
+            execute_run(resolved, base_dir, str(Path(tmp) / f"{k}.h5"))
+        return time.perf_counter() - t0
+
+
+def plain_ceiling(study) -> float:
+    """The same runs in 2 plain processes (half each) against 1 (all), no Dask: what this machine
+    gives this workload now (caches and memory shared, other tenants' load), the engine's own ceiling."""
+    import multiprocessing as mp
+    runs = [(r.cfg.resolved, r.base_dir) for r in study.runs]
+    half = len(runs) // 2
+    with mp.get_context("spawn").Pool(2) as pool:
+        pool.map(_plain_runs, [(runs[:1], True), (runs[:1], True)])     # import, load the model, warm
+        one = pool.apply(_plain_runs, ((runs, False),))
+        t0 = time.perf_counter()
+        pool.map(_plain_runs, [(runs[:half], False), (runs[half:], False)])
+        two = time.perf_counter() - t0
+    return one / two
+
+
 def parallel_ceiling(n: int = 10_000_000) -> float:
     """Throughput of 2 CPU-bound processes relative to 1, on this machine now (other users' load
     included): the ceiling of the 2-worker ratio. 2.0 on 2 idle cores."""
@@ -79,6 +110,7 @@ def main(argv=None) -> int:
     n = len(study.runs)
     load0 = os.getloadavg()[0]
     ceiling0 = parallel_ceiling()
+    plain = []
     # both clusters up and warm, then 1- and 2-worker timings alternate, so that other processes'
     # load (which comes and goes) weighs on both alike
     times = {1: [], 2: []}
@@ -88,6 +120,9 @@ def main(argv=None) -> int:
         for _ in range(a.repeats):
             times[1].append(timed(e1, study))
             times[2].append(timed(e2, study))
+    # Dask's clusters are down again: the plain-process ceiling has the two cores to itself
+    for _ in range(a.repeats):
+        plain.append(plain_ceiling(study))
     rate = {}
     for w, ts in times.items():
         rate[w] = n / statistics.median(ts)
@@ -104,7 +139,9 @@ def main(argv=None) -> int:
     ceiling = min(ceiling0, after)
     print(f"2 busy loops vs 1: {ceiling0:.2f}x before, {after:.2f}x after; load avg {load0:.1f} before",
           file=sys.stderr)
-    note = f"2 busy loops on this machine now: {ceiling:.2f}x" + ("" if a.repeats == 1 else f"; median of {a.repeats}")
+    print(f"same runs in 2 plain processes vs 1 (no Dask): {', '.join(f'{c:.2f}x' for c in plain)}", file=sys.stderr)
+    note = (f"the same runs in 2 plain processes, no Dask: {statistics.median(plain):.2f}x; "
+            f"2 busy loops: {ceiling:.2f}x" + ("" if a.repeats == 1 else f"; medians of {a.repeats}"))
     print(f"| batch throughput, {n} runs x {dur:g} s ({study.name}) | {rate[1]:.3f} runs/s | {rate[2]:.3f} runs/s | "
           f"{ratio:.2f}x (target >= 1.8; {note}) |")
     return 0

@@ -106,7 +106,10 @@ class Engine:
         if self.scheduler:
             self.client = Client(self.scheduler, timeout="30s")
         else:
-            with dask.config.set({"distributed.scheduler.allowed-failures": self.allowed_failures}):
+            # the workers' statistical profiler samples the task thread every 10 ms: about 8% of a
+            # short run's CPU, for a dashboard profile nobody reads here
+            with dask.config.set({"distributed.scheduler.allowed-failures": self.allowed_failures,
+                                  "distributed.worker.profile.enabled": False}):
                 # preload: the workers import the package while they start (in parallel with the
                 # client's own preparation), not when the first task arrives
                 self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,

@@ -72,8 +72,8 @@ def ride_metrics(time, specific_force) -> dict:
 
 def run_metrics(path) -> dict:
     """The METRICS of the run file ``path`` (plus ``wall_time_s``, kept out of the index content)."""
-    s = summary(path)
     rec = read_run(path)
+    s = summary(path, rec)
     car = car_body_name(rec.bodies)
     ride = ride_metrics(rec.time, rec.bodies[car]["specific_force"]) if car is not None else \
         dict.fromkeys(METRICS[8:], math.nan)

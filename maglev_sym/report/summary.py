@@ -25,8 +25,8 @@ def failure_time(run) -> float | None:
     return float(run.time[-1]) if run.status.startswith("failed") else None
 
 
-def summary(path) -> dict:
-    """Peak values of the run in ``path`` (all SI):
+def summary(path, run=None) -> dict:
+    """Peak values of the run in ``path`` (all SI; ``run``: its contents if already read):
 
     peak_lateral_gap      m      max over time and magnets of |lateral offset|
     min_vertical_gap      m      min over time and magnets of the vertical air gap
@@ -40,7 +40,7 @@ def summary(path) -> dict:
 
     NaN in the data propagates (a NaN peak means the run produced NaN, not that it was skipped).
     """
-    run = read_run(path)
+    run = read_run(path) if run is None else run
     car = car_body_name(run.bodies)
     acc = run.bodies[car]["specific_force"] - [0.0, 0.0, G] if car is not None else None
     return {
