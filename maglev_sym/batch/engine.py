@@ -107,9 +107,14 @@ class Engine:
             self.client = Client(self.scheduler, timeout="30s")
         else:
             # the workers' statistical profiler samples the task thread every 10 ms: about 8% of a
-            # short run's CPU, for a dashboard profile nobody reads here
+            # short run's CPU, for a dashboard profile nobody reads here. Dask's default
+            # MALLOC_TRIM_THRESHOLD_ of 64 kB makes glibc hand freed memory back at once, so each
+            # run's arrays fault their pages in again (a 2.5 s run: 0.37-0.38 s -> 0.34-0.37 s)
+            environ = {"MALLOC_TRIM_THRESHOLD_": 128 * 2**20, "OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1,
+                       "OPENBLAS_NUM_THREADS": 1}
             with dask.config.set({"distributed.scheduler.allowed-failures": self.allowed_failures,
-                                  "distributed.worker.profile.enabled": False}):
+                                  "distributed.worker.profile.enabled": False,
+                                  "distributed.nanny.pre-spawn-environ": environ}):
                 # preload: the workers import the package while they start (in parallel with the
                 # client's own preparation), not when the first task arrives
                 self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
