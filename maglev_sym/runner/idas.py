@@ -18,13 +18,14 @@ from .initial import consistent_state
 from .result import Result
 
 # linear_solver: a sparse direct solver is essential: with a compiled DAE the default linear-solver
-#   path made IDAS take ~40x more steps (error-test failures) on the double pendulum. CasADi's own
-#   sparse QR ("qr") rather than "csparse" (LU): same steps, but on the 4-bogie car (995 unknowns)
-#   csparse's factors fill in (about 1.4 ms per Newton solve); through paper case 1's clothoid
-#   6 s of car took 23.2 s wall with csparse and 5.5 s with qr (bogie model: equal within noise).
+#   path made IDAS take ~40x more steps (error-test failures) on the double pendulum. "csparse"
+#   (sparse LU): on paper case 2 irregular, 4 s, 0.402 s against 0.487 s with CasADi's sparse QR
+#   ("qr") on the bogie model, 1.75 s against 2.01 s on the 4-bogie car. (When the car had 995
+#   unknowns, the track values among them, csparse's factors filled in and qr was 4x faster; with
+#   227 unknowns that is gone: case 1's clothoid, 6 s of car, 1.61 s csparse, 1.59 s qr.)
 # suppress_algebraic: z = (accelerations, multipliers) follow from x (index 1), so they are left out
 #   of the local error test; included, they caused bursts of ~20 000 error-test failures a second.
-DEFAULTS = {"reltol": 1e-8, "abstol": 1e-10, "max_num_steps": 100000, "linear_solver": "qr",
+DEFAULTS = {"reltol": 1e-8, "abstol": 1e-10, "max_num_steps": 100000, "linear_solver": "csparse",
             "suppress_algebraic": True}
 
 
