@@ -204,9 +204,10 @@ def table(results: dict, cfg: dict, header: list[str]) -> str:
                            f"{R['summary']['netfails']} error-test fails"))
         add("3 wall time per simulated second, split",
             cell(lambda R: "{wall} s = residuals {res} + Jacobians {jac} + CasADi call overhead {wrap} + IDAS "
-                           "(BDF, Newton, sparse QR) {idas} + integrator construction {construct} + outside IDAS "
-                           "(initial state, outputs through Python) {outside}".format(
-                               **{k: f3(v) for k, v in breakdown(R).items()})), "", "")
+                           "(BDF, Newton, {solver} linear solves) {idas} + integrator construction {construct} + "
+                           "outside IDAS (initial state, outputs through Python) {outside}".format(
+                               solver=R.get("linear_solver", "qr"), **{k: f3(v) for k, v in breakdown(R).items()})),
+            "", "")
         add("3 wall per step / solver overhead per step", cell(
             lambda R: f"{f3(breakdown(R)['per_step_us'])} us / {f3(breakdown(R)['overhead_per_step_us'])} us"), "",
             "overhead = (wall - residual evals x residual cost - Jacobian evals x Jacobian cost) / steps")

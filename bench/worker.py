@@ -81,6 +81,8 @@ def task_rtf(a: dict) -> dict:
     out["n_bodies"] = len(sim.compiled.manifest["meta"].get("bodies", []))
     out["start"], out["speed"], out["fade_in"] = cfg.start, cfg.speed, cfg.fade_in
     out["reltol"], out["abstol"], out["dt"] = cfg.reltol, cfg.abstol, cfg.dt
+    from maglev_sym.runner.idas import DEFAULTS
+    out["linear_solver"] = dict(DEFAULTS, **cfg.solver_options)["linear_solver"]
     out["c_bytes"] = int(sim.compiled.manifest.get("c_bytes", 0))
     out["n_p"] = len(sim.p)
     out["costs"] = eval_costs(sim, res)
