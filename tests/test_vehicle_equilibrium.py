@@ -57,6 +57,9 @@ def test_equilibrium_is_shared_by_roughness_realisations():
     assert np.array_equal(fresh.x0, b.x0)
     smooth = prepare_run(load_config(case, {"run.irregularities": False}), log=lambda *_: None)
     assert np.array_equal(smooth.x0, a.x0)
-    # a guideway whose roughness is not faded (run configs always fade it): the start sees it
+    # a fade that is a step (fade_in = 0): the spline rings ahead of it, so the start sees roughness
+    step = prepare_run(load_config(case, {"run.fade_in": 0.0}), log=lambda *_: None)
+    assert not np.array_equal(step.x0, a.x0)
+    # a guideway whose roughness is not faded at all: its own solve
     unfaded = prepare(load_guideway(STUDY, irregularities=True), 30 / 3.6, start=20.0, log=lambda *_: None)
     assert not np.allclose(unfaded.x0, a.x0, rtol=1e-6, atol=0)

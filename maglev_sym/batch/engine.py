@@ -108,8 +108,8 @@ class Engine:
         else:
             # the workers' statistical profiler samples the task thread every 10 ms: about 8% of a
             # short run's CPU, for a dashboard profile nobody reads here. Dask's default
-            # MALLOC_TRIM_THRESHOLD_ of 64 kB makes glibc hand freed memory back at once, so each
-            # run's arrays fault their pages in again (a 2.5 s run: 0.37-0.38 s -> 0.34-0.37 s)
+            # MALLOC_TRIM_THRESHOLD_ of 64 kB makes glibc trim the heap at almost every free, so
+            # each run's heap arrays fault their pages in again (a 2.5 s run: 0.37-0.38 s -> 0.34-0.37 s)
             environ = {"MALLOC_TRIM_THRESHOLD_": 128 * 2**20, "OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1,
                        "OPENBLAS_NUM_THREADS": 1}
             with dask.config.set({"distributed.scheduler.allowed-failures": self.allowed_failures,

@@ -144,9 +144,12 @@ class GeneratedLibrary:
             if path is not None and sha256_file(path) != self.manifest[key]:
                 raise StaleLibraryError(f"{path} does not match its manifest (edited by hand?); run `make derive`")
         if not self.so_path.exists():
-            for old in self.so_path.parent.glob(f"{self.name}-*.so"):
-                old.unlink(missing_ok=True)
             compile_c(self.c_path, self.so_path, cold_path=self.cold_path)
+            # stale builds go only after this one is in place, and never this one: a process that
+            # built the same library in parallel keeps its file
+            for old in self.so_path.parent.glob(f"{self.name}-*.so"):
+                if old != self.so_path:
+                    old.unlink(missing_ok=True)
         return self.so_path
 
     def function(self, name: str) -> ca.Function:

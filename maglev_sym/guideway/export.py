@@ -175,7 +175,9 @@ class TrackExport:
     @property
     def _n_static(self) -> int:
         """SCALARS and JOINT_FIELDS lead P and are contiguous: the part read at every s."""
-        return len(SCALARS) + len(JOINT_FIELDS) * self.max_joints
+        n = len(SCALARS) + len(JOINT_FIELDS) * self.max_joints
+        assert max(self.fields[f].offset + self.fields[f].size for f in SCALARS + JOINT_FIELDS) == n
+        return n
 
     @cached_property
     def local(self) -> ca.Function:

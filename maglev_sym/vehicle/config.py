@@ -223,7 +223,10 @@ def load_config(path, overrides: dict | None = None) -> RunConfig:
     doc = read_toml(path, "config")
     overrides = overrides or {}
     if any(k.split(".")[0] == "guideway" for k in overrides):
-        doc = inline_guideway(doc, path.parent)
+        # a run.guideway override names the file to inline; the guideway.* ones then apply to it
+        first = {k: v for k, v in overrides.items() if k == "run.guideway"}
+        doc = inline_guideway(apply_overrides(doc, first), path.parent)
+        overrides = {k: v for k, v in overrides.items() if k not in first}
     return config_from_dict(apply_overrides(doc, overrides), base_dir=path.parent)
 
 

@@ -16,7 +16,7 @@ then has a sparse Jacobian CasADi forms compactly, and the track enters the Jaco
 the chain rule d/ds = d/dT dT/ds. Deriving the whole DAE in MX instead made C files of several MB
 per bogie (derivatives of every kernel call in many directions) that took minutes to compile.
 (Until 2026-12 the 32 track values per station were algebraic variables too, with T - track(s) = 0:
-198 of the bogie's 216 algebraic unknowns, which IDAS carried through every vector operation and
+192 of the bogie's 216 algebraic unknowns, which IDAS carried through every vector operation and
 linear solve.)
 
 Extra differential states per magnet: coil current i and the controller's integral state z.

@@ -4,11 +4,13 @@ The initial state is the static equilibrium (issue 5): every magnet at c0 and d 
 the car carried by the preloaded air springs, and the coil currents solved for (least squares on the
 body accelerations), not guessed; the controllers' integral states then hold each coil at its current.
 
-Where the irregularities fade in ahead of the vehicle (run.fade_in > 0), every magnet starts on the
-nominal rail, so the equilibrium is solved on the guideway without irregularities; it is then the
-same for every roughness realisation of a Monte Carlo study, and kept per process (``_EQUILIBRIA``)
-so that a batch worker solves it once per vehicle, speed and start, not once per run. The result is
-the same whether it comes from the cache or not: both paths solve the identical problem.
+Where the irregularities fade in ahead of the vehicle (run.fade_in, 20 m by default), every magnet
+starts on the nominal rail (checked: the irregularity splines and their slopes vanish at every
+station to 1e-9), so the equilibrium is solved on the guideway without irregularities; it is then
+the same for every roughness realisation of a Monte Carlo study, and kept per process
+(``_EQUILIBRIA``) so that a batch worker solves it once per vehicle, speed and start, not once per
+run. The result is the same whether it comes from the cache or not: both paths solve the identical
+problem.
 """
 from __future__ import annotations
 
@@ -66,26 +68,38 @@ def prepare(guideway, speed: float, *, bogie_model: bool = True, n_bogies: int =
     p = cm.parameters(defaults | named, tail=track.pack(guideway))
     x0 = np.concatenate([layout.system.initial_state(), np.tile([op.i0, 0.0], len(layout.magnets))])
     z0 = vm.z_guess(cm, p, start)
-    irr = guideway.irregularities
-    front = start + max(st.x for st in vm.stations)
-    if irr is None or (irr.fade is not None and irr.fade[0] >= front):
+    if _on_nominal_rail(track, p[len(cm.p_names):], [start + st.x for st in vm.stations]):
         p_eq, n = p.copy(), len(cm.p_names)
         for name in RAIL_CHANNELS:
             f = track.fields[name]
             p_eq[n + f.offset:n + f.offset + f.size] = 0.0
         key = (cm.name, cm.library.manifest["hash"], hashlib.sha256(p_eq.tobytes()).hexdigest(), x0.tobytes(),
                z0.tobytes(), gains.ki, magnet.R, op.i0)
-        if key not in _EQUILIBRIA:
-            _EQUILIBRIA[key] = equilibrium(cm, vm, p_eq, x0, z0, gains.ki, magnet.R, op.i0)
+        x_eq = _EQUILIBRIA.get(key)
+        if x_eq is None:
+            x_eq = _EQUILIBRIA[key] = equilibrium(cm, vm, p_eq, x0, z0, gains.ki, magnet.R, op.i0)
             while len(_EQUILIBRIA) > 64:
                 _EQUILIBRIA.popitem(last=False)
-        x0 = _EQUILIBRIA[key].copy()
+        x0 = x_eq.copy()
     else:
         x0 = equilibrium(cm, vm, p, x0, z0, gains.ki, magnet.R, op.i0)
     return Simulation(vm, cm, p, x0, z0, guideway, speed, start)
 
 
 _EQUILIBRIA: OrderedDict = OrderedDict()
+NOMINAL_RAIL_TOL = 1e-9   # m (and rad): irregularity values and slopes at the start stations
+
+
+def _on_nominal_rail(track: TrackExport, P, stations) -> bool:
+    """Whether the packed irregularities (their splines, as the model sees them) vanish at every start
+    station, values and slopes, to NOMINAL_RAIL_TOL. A fade that is a step (run.fade_in = 0) or
+    starts right at a station fails: the interpolating spline rings ahead of a jump."""
+    g, s = track.grid_i, np.asarray(stations, dtype=float)
+    for name in RAIL_CHANNELS:
+        spline = g.bspline(np.asarray(P[track.fields[name].slice]))
+        if max(np.abs(spline(s)).max(), np.abs(spline.derivative()(s)).max()) > NOMINAL_RAIL_TOL:
+            return False
+    return True
 
 
 def equilibrium(cm, vm, p, x0, z0, ki, R, i0) -> np.ndarray:
