@@ -200,7 +200,7 @@ class SideFrameRig:
         """
         cm, p, none = self.compiled, self.p, np.zeros(0)
         rows = [cm.x_names.index(f"{m.name}.{k}") for m in self.layout.magnets for k in ("i", "z")]
-        u, z = np.zeros(9), self.model.z_guess(cm, p, self.station)
+        u, z = np.zeros(9), self.model.z_guess(cm, self.station)
 
         def pose_jacobian(u, h=1e-5):
             cols = [(np.concatenate(self.pose(u + h * e)) - np.concatenate(self.pose(u - h * e))) / (2 * h)

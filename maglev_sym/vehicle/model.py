@@ -221,7 +221,7 @@ class VehicleModel:
         return {"ode": ode, "alg": alg, "outputs": outputs}
 
     # -- numeric helpers ---------------------------------------------------------------------------
-    def z_guess(self, compiled, p, s_ref0: float) -> np.ndarray:
+    def z_guess(self, compiled, s_ref0: float) -> np.ndarray:
         """Algebraic start values: zero accelerations and multipliers, stations at their nominal offsets."""
         z = np.zeros(compiled.nz)
         for c, st in zip(compiled.manifest["meta"]["station_columns"], self.stations):

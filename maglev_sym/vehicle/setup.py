@@ -67,12 +67,12 @@ def prepare(guideway, speed: float, *, bogie_model: bool = True, n_bogies: int =
     defaults = dict(layout.system.parameters())
     p = cm.parameters(defaults | named, tail=track.pack(guideway))
     x0 = np.concatenate([layout.system.initial_state(), np.tile([op.i0, 0.0], len(layout.magnets))])
-    z0 = vm.z_guess(cm, p, start)
-    if _on_nominal_rail(track, p[len(cm.p_names):], [start + st.x for st in vm.stations]):
-        p_eq, n = p.copy(), len(cm.p_names)
+    z0 = vm.z_guess(cm, start)
+    n = len(cm.p_names)
+    if _on_nominal_rail(track, p[n:], [start + st.x for st in vm.stations]):
+        p_eq = p.copy()
         for name in RAIL_CHANNELS:
-            f = track.fields[name]
-            p_eq[n + f.offset:n + f.offset + f.size] = 0.0
+            p_eq[n:][track.fields[name].slice] = 0.0      # p_eq[n:] is a view: the track tail
         key = (cm.name, cm.library.manifest["hash"], hashlib.sha256(p_eq.tobytes()).hexdigest(), x0.tobytes(),
                z0.tobytes(), gains.ki, magnet.R, op.i0)
         x_eq = _EQUILIBRIA.get(key)
