@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from maglev_sym.report.summary import summary
+from maglev_sym.store.files import write_text
 
 HERE = Path(__file__).resolve().parent
 PAPER_PEAK = {1: ("about 3", "within about ±9"), 2: ("2", "9")}   # the paper's peak |d| [mm], Figs. 7-8
@@ -48,7 +49,7 @@ def main(argv=None) -> int:
                             f"| {s['min_vertical_gap'] * 1e3:.2f} / {s['max_vertical_gap'] * 1e3:.2f} "
                             f"| {s['peak_car_lateral_acceleration']:.3f} | {s['t_end']:.1f} | {wall:.1f} |")
                 print(rows[-1], flush=True)
-    (out / "paper_table.md").write_text("\n".join(rows) + "\n")
+    write_text(out / "paper_table.md", "\n".join(rows) + "\n")
     print("\n".join(rows))
     return 0
 

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import casadi as ca
 
+from ..store.files import write_atomic
 from .track import GATHER, SOURCE as TRACK_SOURCE
 
 # -O2 for the hot part (residual, outputs): about 12% faster residuals than -O1 on the vehicle
@@ -103,10 +104,9 @@ def compile_c(c_path: Path, so_path: Path, cflags: tuple[str, ...] = CFLAGS, col
     DAE's ``jac_dae`` beside its ``dae``. -Bsymbolic: the library's calls of its own functions (the
     track gather) bind to its own copy and its table, whatever else is loaded in the process."""
     so_path = Path(so_path)
-    so_path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = so_path.with_name(f".{so_path.name}.{os.getpid()}.tmp")
     objects = []
-    try:
+
+    def build(tmp):
         for src, flags in ((c_path, cflags), (cold_path, COLD_CFLAGS), *((ln, cflags) for ln in links)):
             if src is None:
                 continue
@@ -114,9 +114,10 @@ def compile_c(c_path: Path, so_path: Path, cflags: tuple[str, ...] = CFLAGS, col
             objects.append(obj)
             _cc([*flags, "-c", str(src), "-o", str(obj)], src)
         _cc(["-shared", "-Wl,-Bsymbolic", *map(str, objects), "-o", str(tmp), "-lm"], so_path)
-        tmp.replace(so_path)
+
+    try:
+        write_atomic(so_path, build)
     finally:
-        tmp.unlink(missing_ok=True)
         for obj in objects:
             obj.unlink(missing_ok=True)
     return so_path

@@ -18,6 +18,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from ..store.files import write_atomic
+
 SOURCE = Path(__file__).with_name("track_table.c")
 GATHER = "maglev_track_gather"
 N_HEADER = 8
@@ -38,13 +40,12 @@ def standalone_library() -> Path:
     key = hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:16]
     so = GENERATED / "_track_table" / f"track_table-{key}.so"
     if not so.exists():
-        so.parent.mkdir(parents=True, exist_ok=True)
-        tmp = so.with_name(f".{so.name}.{os.getpid()}.tmp")
-        cmd = [os.environ.get("CC", "gcc"), "-O2", "-fPIC", "-shared", str(SOURCE), "-o", str(tmp), "-lm"]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            raise RuntimeError(f"compiling {SOURCE} failed:\n{proc.stderr[-4000:]}")
-        tmp.replace(so)
+        def build(tmp):
+            cmd = [os.environ.get("CC", "gcc"), "-O2", "-fPIC", "-shared", str(SOURCE), "-o", str(tmp), "-lm"]
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            if proc.returncode != 0:
+                raise RuntimeError(f"compiling {SOURCE} failed:\n{proc.stderr[-4000:]}")
+        write_atomic(so, build)
     return so
 
 

@@ -24,11 +24,12 @@ from __future__ import annotations
 
 import hashlib
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import scipy
+
+from ..store.files import write_atomic
 
 PACKAGE = Path(__file__).resolve().parents[1]
 #: the code whose behaviour the cached state depends on (besides the compiled model)
@@ -75,20 +76,10 @@ def load(key: str, size: int) -> np.ndarray | None:
 
 def store(key: str, x: np.ndarray) -> None:
     """Write the state of ``key`` atomically; an unwritable cache is silently skipped (a miss next time)."""
-    d = cache_dir()
-    tmp = None
-    try:
-        d.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{key[:16]}.", suffix=".tmp", dir=d)
-        with os.fdopen(fd, "wb") as f:
+    def write(tmp):
+        with open(tmp, "wb") as f:
             np.save(f, np.ascontiguousarray(x, dtype=np.float64), allow_pickle=False)
-        os.replace(tmp, d / f"{key}.npy")
-        tmp = None
+    try:
+        write_atomic(cache_dir() / f"{key}.npy", write)
     except OSError:
         pass
-    finally:
-        if tmp is not None:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
