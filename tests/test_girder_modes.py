@@ -54,7 +54,7 @@ def test_modal_mass_and_stiffness_equal_quadrature_of_the_shapes():
 
 
 def test_modal_kernel_is_the_damped_modal_ode():
-    spec = GirderSpec()
+    spec = GirderSpec(n_modes=3)
     modes = family(spec, "vertical")
     q, qd, Q = np.array([1e-3, -2e-4, 5e-5]), np.array([0.01, 0.02, -0.03]), np.array([1e4, -3e3, 2e3])
     par = [spec.EI_vertical, spec.mass_per_length, spec.span, 0.03]

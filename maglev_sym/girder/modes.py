@@ -30,7 +30,7 @@ class GirderSpec:
     mass_per_length: float = 6.0e3     # kg/m
     polar_inertia_per_length: float = 5.5e3   # kg m^2/m, I_p of the torsion mode
     damping_ratio: float = 0.01        # of every mode
-    n_modes: int = 3                   # vertical and lateral bending modes each
+    n_modes: int = 2                   # vertical and lateral bending modes each (docs/girder.md §3)
     torsion: bool = False              # the first torsion mode as well
     supports: str = "simply_supported"
 
