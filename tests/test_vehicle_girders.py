@@ -190,7 +190,7 @@ def test_run_file_holds_the_girders_as_the_schema_declares(at_rest, tmp_path):
 def test_every_configured_girder_value_reaches_p_or_the_structure():
     table = {"span": 12.5, "EI_vertical": 1.1e10, "EI_lateral": 1.2e10, "GJ": 1.3e10, "mass_per_length": 5.1e3,
              "polar_inertia_per_length": 4.1e3, "damping_ratio": 0.02, "n_modes": 2, "torsion": True}
-    rm = run_model(RunConfig.of(_guideway(table), 10.0))
+    rm = run_model(RunConfig.of(_guideway(table), 10.0, start=12.5))     # every span ahead of the rear magnet
     where = {"span": "girders.span", "EI_vertical": "girders.vertical.stiffness",
              "EI_lateral": "girders.lateral.stiffness", "GJ": "girders.torsion.stiffness",
              "mass_per_length": "girders.vertical.inertia", "polar_inertia_per_length": "girders.torsion.inertia",
@@ -202,6 +202,46 @@ def test_every_configured_girder_value_reaches_p_or_the_structure():
                                                      "supports": "simply_supported"}
     names = rm.model.dae_layout.names("p")
     assert all(name in names for name in where.values())
+
+
+def test_only_the_spans_from_the_rear_magnet_on_are_modelled():
+    """The vehicle moves forward, so the units behind its rearmost magnet at the start are left out
+    (GirderRoute.reached_from, 1 m behind the magnet's centre): on 12.5 m spans from s = 20 m (rear
+    magnet centre 19.35 m) the first span (0-12.5 m) goes, from 12.5 m all four stay; the structure
+    key and the model's name carry the first span, and a modelled span's station is its own."""
+    table = {"span": 12.5, "n_modes": 2}
+    assert girder_route(_guideway(table)).n_spans == 4
+    rear = [run_model(RunConfig.of(_guideway(table), 10.0, start=s)) for s in (20.0, 12.5)]
+    far, near = (rm.model for rm in rear)
+    assert far.girders.first_span == 1 and far.girders.n_spans == 3 and far.girders.start == 12.5
+    assert far.recipe.structure["girders"] == {"n_spans": 3, "n_modes": 2, "torsion": False,
+                                               "supports": "simply_supported", "first_span": 1}
+    assert far.name.endswith("_girders3x2_from1")
+    assert near.girders.first_span == 0 and near.girders.n_spans == 4 and "first_span" not in near.recipe.structure["girders"]
+    assert min(m.x for m in far.layout.magnets) == pytest.approx(-0.65)
+    # every unit ahead stays: a start past the route's last support keeps the last span
+    assert girder_route(_guideway(table)).reached_from(100.0).first_span == 3
+
+
+def test_a_run_modelled_from_a_later_span_loads_it_at_its_own_station():
+    """The bogie at rest at the midspan of span 2 of 12.5 m spans (start 18.75 m, the first span left out):
+    its deflection is beam theory's for the lifts at their stations on that span (the static check of
+    test_static_deflection_at_midspan_is_beam_theory, moved one span on), and the run file's span
+    coordinate is 12.5 m."""
+    table = {"span": 12.5, "n_modes": 5, "damping_ratio": 0.9}
+    sim = prepare(RunConfig.of(_guideway(table), 0.0, start=18.75), log=lambda *_: None)
+    assert sim.model.girders.first_span == 1
+    res = _settled(sim, sim.p)
+    o = res.outputs
+    loads = [(P, a - 12.5) for P, a in zip(o["magnet_lift"][-1], o["magnet_station"][-1])]
+    assert all(0 < a < 12.5 for _, a in loads)
+    spec = GirderSpec(span=12.5)
+    ref = static_deflection(spec, loads, 6.25)
+    w = o["girder_vertical_deflection"][-1]
+    print(f"midspan of span 2: {w[0] * 1e3:.5f} mm, beam theory {ref * 1e3:.5f} mm")
+    assert w[0] == pytest.approx(ref, rel=1e-2)
+    from maglev_sym.vehicle.girders import girder_record
+    assert girder_record(sim.model.girders, res)["span"][0].tolist() == [12.5, 25.0, 37.5]
 
 
 def test_two_span_continuous_unit_at_rest_is_the_three_moment_solution():

@@ -19,7 +19,13 @@ class GirderRoute:
     """The route's spans: one GirderSpec for all, n_spans of them from the route's start."""
 
     spec: object          # girder.modes.GirderSpec
-    n_spans: int
+    n_spans: int          # the spans modelled
+    first_span: int = 0   # the route's spans before the first one modelled (``reached_from``)
+
+    @property
+    def start(self) -> float:
+        """m: the station of the first modelled span's first support."""
+        return self.first_span * self.spec.span
 
     @property
     def extent(self) -> int:
@@ -38,9 +44,20 @@ class GirderRoute:
         return 1 if fam == "torsion" else self.spec.n_modes
 
     def describe(self) -> dict:
-        """What the generated code depends on (the values are parameters, not in the hash)."""
-        return {"n_spans": self.n_spans, "n_modes": self.spec.n_modes, "torsion": self.spec.torsion,
-                "supports": self.spec.supports}
+        """What the generated code depends on (the values are parameters, not in the hash); a route
+        modelled from its first span has the key of before."""
+        out = {"n_spans": self.n_spans, "n_modes": self.spec.n_modes, "torsion": self.spec.torsion,
+               "supports": self.spec.supports}
+        return out | ({"first_span": self.first_span} if self.first_span else {})
+
+    def reached_from(self, station: float) -> GirderRoute:
+        """The units from the one under ``station`` (m) to the route's end: every span a vehicle whose
+        rearmost magnet starts at ``station`` loads as it moves forward. A span behind it starts at
+        rest and is never loaded (phi_n = 0 off a span), so it would stay exactly at zero
+        (docs/girder.md §7, Route)."""
+        unit = self.spec.span * self.extent
+        skip = min(max(int((station - self.start) // unit), 0), self.n_units - 1) * self.extent
+        return GirderRoute(self.spec, self.n_spans - skip, self.first_span + skip)
 
 
 def girders_from_table(d, route_length: float, path: str = "guideway.girders") -> GirderRoute | None:

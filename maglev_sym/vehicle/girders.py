@@ -2,9 +2,10 @@
 coordinates, loaded by the magnets above it and moving their rails (docs/girder.md §7).
 
 Route (guideway/girders.py). The spans tile the route from its start (span j covers j L <= s <= (j + 1) L),
-and every span is a state of the model: a span vibrates freely after the vehicle has left it, but since phi_n = 0
-off the span that vibration never reaches a magnet again, so the spans ahead and behind cost only
-their own modal ODEs (docs/girder.md §7 says why not a window of spans).
+and every span the run reaches (from the one under the rearmost magnet at the start, ``first_span``, to
+the route's end) is a state of the model: a span vibrates freely after the vehicle has left it, but
+since phi_n = 0 off the span that vibration never reaches a magnet again, so the spans ahead and
+behind cost only their own modal ODEs (docs/girder.md §7 says why not a window of spans).
 
 Coupling, per magnet station s_k (docs/girder.md §2 kernels, in the track frame of paper Eq. 5-9,
 the way the irregularities enter vehicle/model.py's rail point):
@@ -87,8 +88,8 @@ class GirderElement(VehicleElement):
         return form.named(f"girders.{fam}.stiffness", f"girders.{fam}.inertia", "girders.span",
                           "girders.damping_ratio")
 
-    def _unit_start(self, form, u):
-        return u * self.route.extent * form.named("girders.span")
+    def _unit_length(self, form):
+        return self.route.extent * form.named("girders.span")
 
     # per magnet station: the rail's displacements and their rates, and the magnet force, as
     # algebraic variables (module docstring: why)
@@ -139,9 +140,10 @@ class GirderElement(VehicleElement):
             F_var["torsion"] = -y_r * F_var["vertical"]
             # the unit under the station (none before the route's start or past its end): the shapes
             # are evaluated once per station, not once per unit
-            under = ca.floor(s / self._unit_start(form, 1))
+            first = self.route.first_span // self.route.extent     # the route's units ahead of the model's
+            under = ca.floor(s / self._unit_length(form)) - first
             on = [ca.if_else(under == u, 1, 0) for u in range(self.route.n_units)]
-            s_local = s - under * self._unit_start(form, 1)
+            s_local = s - (under + first) * self._unit_length(form)
             for fam in self.route.families():
                 q = sum(on[u] * modal[(u, fam)][0] for u in range(self.route.n_units))
                 q_dot = sum(on[u] * modal[(u, fam)][1] for u in range(self.route.n_units))
@@ -191,7 +193,8 @@ def girder_record(route: GirderRoute, res) -> dict:
     """The /guideway/girders/ group of a run file (store/schema.py): the coordinates span, unit and
     mode, the modal coordinates and the midspan deflections and accelerations, leaves (array, unit)."""
     o, L = res.outputs, route.spec.span
-    out = {"span": (np.arange(route.n_spans) * L, "m"), "unit": (np.arange(route.n_units) * route.extent * L, "m"),
+    out = {"span": (route.start + np.arange(route.n_spans) * L, "m"),
+           "unit": (route.start + np.arange(route.n_units) * route.extent * L, "m"),
            "mode": (np.arange(1, route.spec.n_modes + 1, dtype=float), "1")}
     for fam in route.families():
         q = np.stack([np.column_stack([res.state(f"girder[{u}].{fam}.q[{k}]") for k in range(route.n_modes(fam))])

@@ -83,7 +83,8 @@ class VehicleModel:
         if girders is not None:
             g = girders.spec
             self.name += (f"_girders{girders.n_spans}x{g.n_modes}{'t' if g.torsion else ''}"
-                          f"{'' if g.supports == 'simply_supported' else '_' + g.supports}")
+                          f"{'' if g.supports == 'simply_supported' else '_' + g.supports}"
+                          f"{f'_from{girders.first_span}' if girders.first_span else ''}")
 
     @property
     def magnet_names(self):

@@ -71,8 +71,10 @@ def run_model(cfg: RunConfig) -> RunModel:
     st = guideway.alignment.evaluate(run.start)
     layout = build_vehicle(spec, run.bogies, cfg.bogie_model, guideway.gauge, guideway.rail_height, magnet.c0,
                            np.asarray(st.r).ravel(), np.asarray(st.A).reshape(3, 3), run.speed, magnet.pole_length)
-    vm = VehicleModel(layout, run.magnet_model, run.segments, TrackExport.for_guideway(guideway),
-                      girders=girder_route(guideway))
+    route = girder_route(guideway)
+    if route is not None:       # only the spans the run reaches: the vehicle moves forward from its start
+        route = route.reached_from(run.start + min(m.x for m in layout.magnets) - REACH_MARGIN)
+    vm = VehicleModel(layout, run.magnet_model, run.segments, TrackExport.for_guideway(guideway), girders=route)
     mass_share = sum(b.mass for b in layout.system.bodies) / len(layout.magnets)
     op = operating_point(magnet, m=mass_share)
     gains = design_voltage_gains(LinearPlant.from_operating_point(op), f_n=cfg.control.bandwidth_hz,
@@ -153,6 +155,9 @@ def cached_equilibrium(cm, vm, p, x0, z0, ki, R, i0) -> np.ndarray:
 
 
 _EQUILIBRIA: OrderedDict = OrderedDict()
+#: m behind the rearmost magnet's centre from which girder spans are modelled: more than half a pole
+#: length, so a magnet starting on a support keeps the span behind it (docs/girder.md §7, Route)
+REACH_MARGIN = 1.0
 NOMINAL_RAIL_TOL = 1e-9   # m (and rad): irregularity values and slopes at the start stations
 EQUILIBRIUM_TOL = 1e-6    # g: a solved static equilibrium leaves 1e-12 g on the paper cases' tangents
 #: least_squares settings of the equilibrium solve (part of the cache key)
