@@ -9,6 +9,8 @@
   the magnet forces on it (the model's girder_power output, integrated by Simpson's rule);
 - start: prepare() puts the spans in equilibrium under the vehicle (beam theory at t = 0, no ring);
 - bad input: spans that do not tile the route are a one-line ConfigError naming the field;
+- route: only the spans from the one under the rearmost magnet at the start are modelled; a run
+  from a later span deflects it as beam theory gives (the same reference as the static check);
 - the rigid guideway stays the default: no girder element, no girder key in the hashed structure.
 """
 import numpy as np
