@@ -66,8 +66,10 @@ def test_schema_of_a_real_run(short_run):
         assert f.attrs["status"] == "ok"
         stats = json.loads(f.attrs["solver_stats"])
         assert stats["n_steps"] > 0
-        # the options the run used, the default max step among them (the resolved config omits it)
-        assert {k: stats[k] for k in ("reltol", "abstol", "max_step_size")} == cfg.integrator_options
+        # the options the run used, the default max step and the BDF options among them (the resolved
+        # config omits them)
+        assert {k: stats[k] for k in ("reltol", "abstol", "max_step_size", "max_multistep_order",
+                                      "nonlin_conv_coeff")} == cfg.integrator_options
         assert stats["max_step_size"] == pytest.approx(0.125 / cfg.run.speed) and "max_step" not in cfg.resolved["run"]
         assert 0 <= f.attrs["max_constraint_drift"] < 1e-6
         assert f.attrs["wall_time_s"] > 0

@@ -52,6 +52,7 @@ from ..guideway.config import Guideway, guideway_from_dict
 from ..magnet.operating_point import MagnetParams
 from ..settings import ControlDesign, RunSettings, StopLimits
 from ..validation import ConfigError, boolean, check_real, choice, did_you_mean, integer, read_text, table
+from .bdf_options import BDF_OPTIONS
 from .spec import VehicleSpec
 from .step_limit import max_step, track_spacing
 
@@ -214,8 +215,9 @@ class RunConfig:
 
     @property
     def integrator_options(self) -> dict:
-        """The IDAS options of this run (on top of runner.idas.DEFAULTS): tolerances and max step."""
-        return dict(self.solver_options, max_step_size=self.max_step_size)
+        """The IDAS options of this run (on top of runner.idas.DEFAULTS): tolerances, max step, and
+        the BDF order and Newton test for the track's spline input (vehicle/bdf_options.py)."""
+        return dict(self.solver_options, max_step_size=self.max_step_size, **BDF_OPTIONS)
 
 
 def _dataclass_table(d, path, cls, ranges, warnings):
