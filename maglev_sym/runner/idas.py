@@ -28,8 +28,12 @@ from .result import Result
 #   ("qr") on the bogie model, 1.75 s against 2.01 s on the 4-bogie car. (When the car had 995
 #   unknowns, the track values among them, csparse's factors filled in and qr was 4x faster; with
 #   227 unknowns that is gone: case 1's clothoid, 6 s of car, 1.61 s csparse, 1.59 s qr.)
+#   Bogie, case 2 irregular, 8 s, reltol 1e-3, CPU per simulated s: csparse 0.0162, lapacklu (dense LU)
+#   0.0162, qr 0.0183, lapackqr 0.0234, mumps 0.0358, symbolicqr 0.139.
 # suppress_algebraic: z = (accelerations, multipliers) follow from x (index 1), so they are left out
 #   of the local error test; included, they caused bursts of ~20 000 error-test failures a second.
+# BDF order and Newton test: IDAS's own (order 5, 0.33) here; vehicle runs, whose track input is a
+#   cubic spline, set order 4 and 1.0 (vehicle/bdf_options.py, docs/theory.md §11.3).
 DEFAULTS = {"reltol": 1e-8, "abstol": 1e-10, "max_num_steps": 100000, "linear_solver": "csparse",
             "suppress_algebraic": True}
 # x0's Euler parameters: consistent_state normalises them, so only a norm far from 1 (a wrong layout,
