@@ -31,6 +31,7 @@ import time
 import numpy as np
 
 from maglev_sym.settings import RunSettings
+from maglev_sym.vehicle.bdf_options import BDF_OPTIONS
 
 from . import common
 
@@ -114,7 +115,8 @@ def measure(model: str, n_bogies: int, duration: float, tolerances: dict, repeat
     cfg, sim = common.case2(model, n_bogies, duration)
     D = duration
     out = {"model": sim.compiled.name, "duration": D, "start": cfg.run.start, "speed": cfg.run.speed, "dt": cfg.run.dt,
-           "target": TARGET, "abstol_ratio": ABSTOL_RATIO, "max_step": cfg.max_step_size, "paths": {}}
+           "target": TARGET, "abstol_ratio": ABSTOL_RATIO, "max_step": cfg.max_step_size,
+           "bdf": {k: cfg.integrator_options[k] for k in BDF_OPTIONS}, "paths": {}}
     common.run(sim.compiled, cfg, sim, duration=min(0.2, D))            # warm-up (page faults, caches)
 
     def opts(rt, at):      # the run's max step (cfg.integrator_options) at every tolerance
@@ -289,7 +291,9 @@ def rows(results: dict, add, fmt) -> None:
                f"{B['start'] + B['speed'] * D:.0f} m: tangent, clothoid from 370 m); abstol = "
                f"{B['abstol_ratio']:g} x reltol; error = max |gap - reference| over all magnets, vertical and lateral" +
                (f"; every run with the run's max step, {B['max_step'] * 1e3:.2g} ms (docs/theory.md §11.1)"
-                if "max_step" in B else ""))
+                if "max_step" in B else "") +
+               (f", BDF order <= {B['bdf']['max_multistep_order']} and Newton coefficient "
+                f"{B['bdf']['nonlin_conv_coeff']!r} (§11.3)" if "bdf" in B else ""))
         chk = ref.get("check")
         add("7 work-precision reference (bogie)",
             f"compiled, reltol {ref['reltol']:g}, abstol {ref['abstol']:g}: {fmt(ref['wall'])} s, {ref['steps']} steps",
