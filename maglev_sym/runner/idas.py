@@ -61,9 +61,13 @@ class _Outputs:
         self.pk = np.ascontiguousarray(p, dtype=float).ravel()
         for i, a in enumerate((self.tk, self.xk, self.zk, self.pk)):
             self.buf.set_arg(i, memoryview(a))
-        self.nnz = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
-        for i, a in enumerate(self.nnz):
-            self.buf.set_res(i, memoryview(a))
+        # every output's nonzeros in one array, so that a point is one copy: with one copy per output
+        # (18) a point took 11.5 us on the bogie model, with one 5.7 us
+        ends = np.cumsum([0] + [f.nnz_out(i) for i in range(f.n_out())])
+        self.flat = np.zeros(ends[-1])
+        self.slices = [slice(a, b) for a, b in zip(ends[:-1], ends[1:])]
+        for i, sl in enumerate(self.slices):
+            self.buf.set_res(i, memoryview(self.flat[sl]))
         self.layout = []
         for i in range(f.n_out()):
             sp = f.sparsity_out(i)
@@ -73,16 +77,16 @@ class _Outputs:
 
     def __call__(self, t, x, z) -> dict:
         n = len(t)
-        rows = [np.empty((n, a.size)) for a in self.nnz]
+        flat = np.empty((n, self.flat.size))
         for k in range(n):
             self.tk[0] = t[k]
             self.xk[:] = x[k]
             self.zk[:] = z[k]
             self.call()
-            for a, r in zip(self.nnz, rows):
-                r[k] = a
+            flat[k] = self.flat
         out = {}
-        for (name, (r, c), pos), vals in zip(self.layout, rows):
+        for (name, (r, c), pos), sl in zip(self.layout, self.slices):
+            vals = flat[:, sl]
             dense = np.zeros((n, r * c))
             dense[:, pos] = vals
             arr = dense.reshape((n, c, r)).transpose(0, 2, 1)
