@@ -28,8 +28,12 @@ from .result import Result
 #   ("qr") on the bogie model, 1.75 s against 2.01 s on the 4-bogie car. (When the car had 995
 #   unknowns, the track values among them, csparse's factors filled in and qr was 4x faster; with
 #   227 unknowns that is gone: case 1's clothoid, 6 s of car, 1.61 s csparse, 1.59 s qr.)
+#   Bogie, case 2 irregular, 8 s, reltol 1e-3, CPU per simulated s: csparse 0.0162, lapacklu (dense LU)
+#   0.0162, qr 0.0183, lapackqr 0.0234, mumps 0.0358, symbolicqr 0.139.
 # suppress_algebraic: z = (accelerations, multipliers) follow from x (index 1), so they are left out
 #   of the local error test; included, they caused bursts of ~20 000 error-test failures a second.
+# BDF order and Newton test: IDAS's own (order 5, 0.33) here; vehicle runs, whose track input is a
+#   cubic spline, set order 4 and 1.0 (vehicle/bdf_options.py, docs/theory.md §11.3).
 DEFAULTS = {"reltol": 1e-8, "abstol": 1e-10, "max_num_steps": 100000, "linear_solver": "csparse",
             "suppress_algebraic": True}
 # x0's Euler parameters: consistent_state normalises them, so only a norm far from 1 (a wrong layout,
@@ -57,9 +61,13 @@ class _Outputs:
         self.pk = np.ascontiguousarray(p, dtype=float).ravel()
         for i, a in enumerate((self.tk, self.xk, self.zk, self.pk)):
             self.buf.set_arg(i, memoryview(a))
-        self.nnz = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
-        for i, a in enumerate(self.nnz):
-            self.buf.set_res(i, memoryview(a))
+        # every output's nonzeros in one array, so that a point is one copy: with one copy per output
+        # (18) a point took 11.5 us on the bogie model, with one 5.7 us
+        ends = np.cumsum([0] + [f.nnz_out(i) for i in range(f.n_out())])
+        self.flat = np.zeros(ends[-1])
+        self.slices = [slice(a, b) for a, b in zip(ends[:-1], ends[1:])]
+        for i, sl in enumerate(self.slices):
+            self.buf.set_res(i, memoryview(self.flat[sl]))
         self.layout = []
         for i in range(f.n_out()):
             sp = f.sparsity_out(i)
@@ -69,16 +77,16 @@ class _Outputs:
 
     def __call__(self, t, x, z) -> dict:
         n = len(t)
-        rows = [np.empty((n, a.size)) for a in self.nnz]
+        flat = np.empty((n, self.flat.size))
         for k in range(n):
             self.tk[0] = t[k]
             self.xk[:] = x[k]
             self.zk[:] = z[k]
             self.call()
-            for a, r in zip(self.nnz, rows):
-                r[k] = a
+            flat[k] = self.flat
         out = {}
-        for (name, (r, c), pos), vals in zip(self.layout, rows):
+        for (name, (r, c), pos), sl in zip(self.layout, self.slices):
+            vals = flat[:, sl]
             dense = np.zeros((n, r * c))
             dense[:, pos] = vals
             arr = dense.reshape((n, c, r)).transpose(0, 2, 1)
