@@ -164,6 +164,39 @@ def test_real_mini_tolerance_search(base_dir, engine, tmp_path):
     assert math.isfinite(g["failure_probability_upper_bound"])
 
 
+def test_a_run_file_from_other_idas_options_is_recomputed(reference, engine, tmp_path):
+    """A run file that recorded another value of an IDAS option than the current code uses (here
+    IDAS's own Newton coefficient 0.33, as files written before vehicle/bdf_options.py) is stale and
+    recomputed, with the current options in its new file; the other files are reused. Reference: the
+    options the run file records (runner.idas.idas_options of the config), and the unchanged files'
+    modification times."""
+    import json
+    import shutil
+    import h5py
+    from maglev_sym.runner.idas import idas_options
+    study, ref_out, _ = reference
+    out = tmp_path / "resumed"
+    shutil.copytree(ref_out, out)
+    runs = out / "runs"
+    rids = [r.run_id for r in study.runs]
+    current = idas_options(study.runs[0].cfg.integrator_options)
+    with h5py.File(runs / f"{rids[0]}.h5", "r+") as f:
+        stats = json.loads(f.attrs["solver_stats"])
+        assert {k: stats[k] for k in current} == current          # what a fresh run file records
+        f.attrs["solver_stats"] = json.dumps(dict(stats, nonlin_conv_coeff=0.33))
+    mtimes = {rid: (runs / f"{rid}.h5").stat().st_mtime_ns for rid in rids[1:]}
+    logged = []
+    engine.log = logged.append
+    try:
+        _, results = run_study(study, out, engine)
+    finally:
+        engine.log = lambda *_: None
+    assert {rid for rid, r in results.items() if r["computed"]} == {rids[0]}
+    assert any("IDAS option nonlin_conv_coeff = 0.33, current 1.0" in m for m in logged), logged
+    assert json.loads(h5py.File(runs / f"{rids[0]}.h5", "r").attrs["solver_stats"])["nonlin_conv_coeff"] == 1.0
+    assert {rid: (runs / f"{rid}.h5").stat().st_mtime_ns for rid in rids[1:]} == mtimes
+
+
 def test_stale_run_files_are_recomputed_and_dead_temp_files_removed(reference, engine, tmp_path):
     """Resume after a model change: a run file whose generated_hash, package_version or schema_version
     is not the current one is recomputed (and replaced); the others are reused. Temporary files of

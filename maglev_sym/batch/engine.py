@@ -14,9 +14,11 @@ irregularities are library inputs).
 
 Resume and dedupe: a run's file is reused, whatever its status, when it was computed by the current
 model: its ``generated_hash`` is the compiled model's hash, its ``package_version`` this package's and
-its ``schema_version`` the store's (the store writes atomically: a file is either complete or absent).
-A run whose file is missing is submitted; so is a run whose file is stale (another model, package or
-schema version, or unreadable): it is recomputed, and its new file replaces the old one atomically,
+its ``schema_version`` the store's (the store writes atomically: a file is either complete or absent),
+and the IDAS options it recorded are those the current code would use (runner.idas.idas_options: a
+changed solver default changes results without changing the model or the config).
+A run whose file is missing is submitted; so is a run whose file is stale (another model, package,
+schema version or IDAS option, or unreadable): it is recomputed, and its new file replaces the old one atomically,
 so the old result stays until the new one exists. Stale files are recomputed rather than refused
 (no ``--force``): a run file is a cache entry of a deterministic function of (resolved config, model,
 package), a stale entry holds no result the current code would give, and keeping it is never what a
@@ -80,8 +82,13 @@ def model_key(cfg) -> tuple:
     return (cfg.run.model, cfg.run.n_bogies, cfg.run.magnet_model, cfg.run.segments)
 
 
-def stale_reason(path, generated_hash: str) -> str | None:
-    """Why the existing run file ``path`` is not a result of the current model, or None if it is."""
+def stale_reason(path, generated_hash: str, options: dict | None = None) -> str | None:
+    """Why the existing run file ``path`` is not a result of the current model, or None if it is.
+
+    ``options``: the IDAS options the current code would integrate the run with
+    (runner.idas.idas_options); a file that recorded another value of any of them (a changed solver
+    default: the tolerances and step bound are in the resolved config, but IDAS's other settings are
+    the package's) is stale too."""
     from .. import __version__
     from ..store import run_provenance
     from ..store.schema import SCHEMA_VERSION
@@ -95,6 +102,9 @@ def stale_reason(path, generated_hash: str) -> str | None:
         return f"package_version {p['package_version']}, current {__version__}"
     if p["schema_version"] != SCHEMA_VERSION:
         return f"schema_version {p['schema_version']}, current {SCHEMA_VERSION}"
+    for k, v in (options or {}).items():
+        if p["solver_stats"].get(k) != v:
+            return f"IDAS option {k} = {p['solver_stats'].get(k)!r}, current {v!r}"
     return None
 
 
@@ -213,11 +223,12 @@ class Engine:
         for r in runs:
             unique.setdefault(r.run_id, r)
         self.prepare(unique.values())            # the current model hashes: needed to judge existing files
+        from ..runner.idas import idas_options
         stale = {}
         for rid, r in unique.items():
             path = runs_dir / f"{rid}.h5"
             if path.exists():
-                why = stale_reason(path, self._hashes[model_key(r.cfg)])
+                why = stale_reason(path, self._hashes[model_key(r.cfg)], idas_options(r.cfg.integrator_options))
                 if why:
                     stale[rid] = why
         if stale:

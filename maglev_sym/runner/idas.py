@@ -46,6 +46,11 @@ STATS = (("n_steps", "nsteps"), ("n_res_evals", "nfevals"), ("n_jac_evals", "n_c
          ("n_lin_setups", "nlinsetups"))
 
 
+def idas_options(options: dict | None = None) -> dict:
+    """The options IDAS gets: ``DEFAULTS`` with ``options`` on top (what a run file records)."""
+    return dict(DEFAULTS, **(options or {}))
+
+
 class _Outputs:
     """Every named output at each point (t[k], x[k], z[k]): {name: (n, rows) or (n, rows, cols)}.
 
@@ -165,7 +170,7 @@ def simulate(model, t_end: float, dt_out: float, x0=None, p=None, *, t0: float =
     n_out = int(round((t_end - t0) / dt_out))
     if n_out < 1:
         raise ValueError(f"simulate: t_end - t0 = {t_end - t0:g} s is shorter than one output interval dt_out = {dt_out:g} s")
-    opts = dict(DEFAULTS, **(options or {}))
+    opts = idas_options(options)
     p = model.parameters() if p is None else _vector(p, "p")
     x0 = np.zeros(model.nx) if x0 is None else _vector(x0, "x0")
     z0 = None if z0 is None else _vector(z0, "z0")

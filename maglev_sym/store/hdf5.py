@@ -425,11 +425,13 @@ def run_status(path) -> str:
 
 
 def run_provenance(path) -> dict:
-    """What a run file was computed with: generated_hash, package_version, schema_version, status."""
+    """What a run file was computed with: generated_hash, package_version, schema_version, status, and
+    solver_stats (the solver's counters and the IDAS options it used)."""
     with _open(path) as f:
         a = f.attrs
         return {"generated_hash": str(a["generated_hash"]), "package_version": str(a["package_version"]),
-                "schema_version": int(a.get("schema_version", 1)), "status": str(a["status"])}
+                "schema_version": int(a.get("schema_version", 1)), "status": str(a["status"]),
+                "solver_stats": json.loads(a["solver_stats"])}
 
 
 def read_run(path) -> RunRecord:

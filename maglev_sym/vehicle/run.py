@@ -12,6 +12,7 @@ import numpy as np
 import tomli_w
 
 from ..runner import simulate
+from ..runner.idas import idas_options
 from ..store import write_run
 from .config import RunConfig
 from .record import to_record
@@ -54,7 +55,7 @@ def run(cfg: RunConfig, output, *, progress=None, directory=None, log=print):
         raise ValueError("run() stores the run's resolved configuration: build cfg with load_config or "
                          "config_from_dict, not RunConfig.of")
     sim = prepare(cfg, directory, log=log)
-    options = cfg.integrator_options
+    options = idas_options(cfg.integrator_options)
     res = simulate(sim.compiled, cfg.run.duration, cfg.run.dt, sim.x0, sim.p, z0=sim.z0, track=sim.track,
                    progress=progress, options=options, stop=stop_hook(cfg))
     path = write_run(Path(output), to_record(sim, res, tomli_w.dumps(cfg.resolved), options))
