@@ -164,6 +164,26 @@ def test_real_mini_tolerance_search(base_dir, engine, tmp_path):
     assert math.isfinite(g["failure_probability_upper_bound"])
 
 
+def copy_of_reference(reference, tmp_path):
+    """(study, out, runs dir, run ids): a copy of the reference study's output to resume."""
+    import shutil
+    study, ref_out, _ = reference
+    out = tmp_path / "resumed"
+    shutil.copytree(ref_out, out)
+    return study, out, out / "runs", [r.run_id for r in study.runs]
+
+
+def run_study_logged(study, out, engine):
+    """(results, the engine's log lines) of run_study."""
+    logged = []
+    engine.log = logged.append
+    try:
+        _, results = run_study(study, out, engine)
+    finally:
+        engine.log = lambda *_: None
+    return results, logged
+
+
 def test_a_run_file_from_other_idas_options_is_recomputed(reference, engine, tmp_path):
     """A run file that recorded another value of an IDAS option than the current code uses (here
     IDAS's own Newton coefficient 0.33, as files written before vehicle/bdf_options.py) is stale and
@@ -171,26 +191,16 @@ def test_a_run_file_from_other_idas_options_is_recomputed(reference, engine, tmp
     options the run file records (runner.idas.idas_options of the config), and the unchanged files'
     modification times."""
     import json
-    import shutil
     import h5py
     from maglev_sym.runner.idas import idas_options
-    study, ref_out, _ = reference
-    out = tmp_path / "resumed"
-    shutil.copytree(ref_out, out)
-    runs = out / "runs"
-    rids = [r.run_id for r in study.runs]
+    study, out, runs, rids = copy_of_reference(reference, tmp_path)
     current = idas_options(study.runs[0].cfg.integrator_options)
     with h5py.File(runs / f"{rids[0]}.h5", "r+") as f:
         stats = json.loads(f.attrs["solver_stats"])
         assert {k: stats[k] for k in current} == current          # what a fresh run file records
         f.attrs["solver_stats"] = json.dumps(dict(stats, nonlin_conv_coeff=0.33))
     mtimes = {rid: (runs / f"{rid}.h5").stat().st_mtime_ns for rid in rids[1:]}
-    logged = []
-    engine.log = logged.append
-    try:
-        _, results = run_study(study, out, engine)
-    finally:
-        engine.log = lambda *_: None
+    results, logged = run_study_logged(study, out, engine)
     assert {rid for rid, r in results.items() if r["computed"]} == {rids[0]}
     assert any("IDAS option nonlin_conv_coeff = 0.33, current 1.0" in m for m in logged), logged
     assert json.loads(h5py.File(runs / f"{rids[0]}.h5", "r").attrs["solver_stats"])["nonlin_conv_coeff"] == 1.0
@@ -201,14 +211,9 @@ def test_stale_run_files_are_recomputed_and_dead_temp_files_removed(reference, e
     """Resume after a model change: a run file whose generated_hash, package_version or schema_version
     is not the current one is recomputed (and replaced); the others are reused. Temporary files of
     dead processes go, those of live processes (and our own) stay."""
-    import shutil
     import h5py
     from maglev_sym.store.schema import SCHEMA_VERSION
-    study, ref_out, _ = reference
-    out = tmp_path / "resumed"
-    shutil.copytree(ref_out, out)
-    runs = out / "runs"
-    rids = [r.run_id for r in study.runs]
+    study, out, runs, rids = copy_of_reference(reference, tmp_path)
     current_hash = read_run(runs / f"{rids[0]}.h5").generated_hash
     edits = {rids[0]: ("generated_hash", "0" * 64), rids[1]: ("package_version", "0.0.0-old"),
              rids[2]: ("schema_version", SCHEMA_VERSION - 1)}
@@ -226,12 +231,7 @@ def test_stale_run_files_are_recomputed_and_dead_temp_files_removed(reference, e
                  "live": runs / f".{rids[1]}.h5.{live.pid}.tmp", "ours": runs / f".{rids[2]}.h5.{os.getpid()}.tmp"}
         for p in temps.values():
             p.write_bytes(b"partial")
-        logged = []
-        engine.log = logged.append
-        try:
-            _, results = run_study(study, out, engine)
-        finally:
-            engine.log = lambda *_: None
+        results, logged = run_study_logged(study, out, engine)
         assert not temps["dead_run"].exists() and not temps["dead_index"].exists()
         assert temps["live"].exists() and temps["ours"].exists()
     finally:
@@ -247,4 +247,4 @@ def test_stale_run_files_are_recomputed_and_dead_temp_files_removed(reference, e
     assert untouched.stat().st_mtime_ns == mtime
     for p in (temps["live"], temps["ours"]):
         p.unlink()
-    same_index(ref_out, out)
+    same_index(reference[1], out)
