@@ -38,7 +38,11 @@ def main(argv=None):
     g = guideway_from_dict(GUIDEWAY)
     rest = prepare(RunConfig.of(g, 0.0, start=2.5 * SPAN), log=lambda *_: None)
     o = rest.compiled.outputs(t=0.0, x=rest.x0, z=rest.z0, p=rest.p)
-    static = float(np.asarray(o["girder_vertical_deflection"]).ravel()[2])
+    # the model carries the spans from the one under the vehicle's start (GirderRoute.reached_from):
+    # span 3 is output column 2 - first_span
+    static = float(np.asarray(o["girder_vertical_deflection"]).ravel()[2 - rest.model.girders.first_span])
+    if not static > 0:
+        raise SystemExit(f"girder_daf: the static deflection of span 3 is {static!r} m, not positive")
     omega1 = float(family(GirderSpec(), "vertical").omega[0])
     print(f"static midspan deflection of span 3 under the bogie at rest: {static * 1e3:.5f} mm; f1 = "
           f"{omega1 / 2 / math.pi:.3f} Hz")
@@ -52,7 +56,7 @@ def main(argv=None):
         alpha = math.pi * V / (omega1 * SPAN)
         past = out["magnet_station"].min(axis=1) > 40.0
         gap = np.abs(out["magnet_vertical"][past] - 0.008).max()
-        daf = out["girder_vertical_deflection"][:, 2].max() / static
+        daf = out["girder_vertical_deflection"][:, 2 - sim.model.girders.first_span].max() / static
         rows.append((V, alpha, daf, single_force_daf(alpha), gap))
         print(f"V = {V:6.1f} m/s  alpha = {alpha:.3f}  DAF = {daf:.3f}  (single force, undamped: "
               f"{rows[-1][3]:.3f})  peak gap deviation = {gap * 1e3:.3f} mm  [{time.process_time() - t0:.1f} s CPU]")
