@@ -31,15 +31,11 @@ def _prepare(stem: str):
 
 
 def _run(cfg, sim):
-    from maglev_sym.runner import simulate
+    from .common import run
 
     t0, w0 = time.process_time(), time.perf_counter()
-    res = simulate(sim.compiled, cfg.run.duration, cfg.run.dt, sim.x0, sim.p, z0=sim.z0, track=sim.track,
-                   options=cfg.integrator_options)
-    cpu, wall = time.process_time() - t0, time.perf_counter() - w0
-    if res.status != "ok":
-        raise RuntimeError(f"girder bench run failed: {res.status}")
-    return res, cpu, wall
+    res, _ = run(sim.compiled, cfg, sim)
+    return res, time.process_time() - t0, time.perf_counter() - w0
 
 
 def measure(repeats: int = 5, log=lambda *_: None) -> dict:
