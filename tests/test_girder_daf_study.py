@@ -20,5 +20,7 @@ def test_daf_at_10_m_s_lies_between_static_and_the_single_moving_force(tmp_path)
     daf, single = float(m.group(1)), float(m.group(2))
     assert 1.0 < daf <= single and single - daf < 0.05, (daf, single)
     static = float(re.search(r"at rest: ([0-9.]+) mm", proc.stdout).group(1))
-    assert abs(static - 0.74984) / 0.74984 < 0.01     # beam theory's midspan deflection under the magnets' point loads
+    # 0.74984 mm: beam theory for the default girder under the bogie's four lifts at rest at midspan,
+    # sum P b x (L^2 - b^2 - x^2) / (6 EI L) (vehicle.girders.static_deflection, as in test_vehicle_girders)
+    assert abs(static - 0.74984) / 0.74984 < 0.01
     assert png.stat().st_size > 0
