@@ -89,8 +89,8 @@ def task_rtf(a: dict) -> dict:
     out["n_bodies"] = len(sim.compiled.manifest["meta"].get("bodies", []))
     out["start"], out["speed"], out["fade_in"] = cfg.run.start, cfg.run.speed, cfg.run.fade_in
     out.update(tolerances(cfg), dt=cfg.run.dt)
-    from maglev_sym.runner.idas import DEFAULTS
-    out["linear_solver"] = dict(DEFAULTS, **cfg.integrator_options)["linear_solver"]
+    from maglev_sym.runner.idas import idas_options
+    out["linear_solver"] = idas_options(cfg.integrator_options)["linear_solver"]
     out["c_bytes"] = int(sim.compiled.manifest.get("c_bytes", 0))
     out["n_p"] = len(sim.p)
     out["costs"] = eval_costs(sim, res)
