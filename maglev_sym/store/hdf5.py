@@ -180,15 +180,30 @@ def _normalise(run: RunRecord) -> dict:
     """Check every field and return the arrays and attributes exactly as they will be written."""
     if not isinstance(run, RunRecord):
         raise TypeError(f"expected a RunRecord, got {type(run).__name__}")
-    t = _array(run.time, "time", (None,))
-    n_t = t.shape[0]
-    if n_t < 1:
+    t = _time(run.time)
+    names = _magnet_names(run.magnets)
+    time_field = next(f for f in schema.FIELDS if f.path == "time")
+    datasets = {"time": (t, time_field)}
+    datasets.update(_magnet_arrays(run, t.shape[0], len(names)))
+    datasets.update(_bodies(run.bodies, t.shape[0]))
+    datasets.update(_guideway(run.guideway))
+    _check_girders(datasets, t.shape[0])
+    _check_tree(datasets)
+    return {"datasets": datasets, "names": names, "attrs": _attrs(run, len(names))}
+
+
+def _time(time) -> np.ndarray:
+    t = _array(time, "time", (None,))
+    if t.shape[0] < 1:
         raise RunRecordError("time", "empty; a run has at least its initial point")
     if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
         raise RunRecordError("time", "must be finite and strictly increasing")
+    return t
 
-    _keys(run.magnets, "magnets", list(MAGNET_FIELDS) + ["names"])
-    names = run.magnets["names"]
+
+def _magnet_names(magnets) -> list:
+    _keys(magnets, "magnets", list(MAGNET_FIELDS) + ["names"])
+    names = magnets["names"]
     if isinstance(names, str) or not all(isinstance(n, str) and n for n in names):
         raise RunRecordError("magnets/names", "must be a list of non-empty strings")
     names = list(names)
@@ -197,10 +212,12 @@ def _normalise(run: RunRecord) -> dict:
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
         raise RunRecordError("magnets/names", f"{dup!r} appears more than once")
-    n_m = len(names)
+    return names
 
-    time_field = next(f for f in schema.FIELDS if f.path == "time")
-    datasets = {"time": (t, time_field)}
+
+def _magnet_arrays(run: RunRecord, n_t: int, n_m: int) -> dict:
+    """The (time, magnet) arrays of gaps/ and magnets/, each checked against n_t and the names."""
+    datasets = {}
     _keys(run.gaps, "gaps", list(GAP_FIELDS))
     for group, spec, source in (("gaps", GAP_FIELDS, run.gaps), ("magnets", MAGNET_FIELDS, run.magnets)):
         for key, fld in spec.items():
@@ -209,7 +226,7 @@ def _normalise(run: RunRecord) -> dict:
             if a.shape[0] != n_t:
                 raise RunRecordError(path, f"has {a.shape[0]} time rows but time has n_t = {n_t}")
             datasets[path] = (a, fld)
-    columns = {path: a.shape[1] for path, (a, _) in datasets.items() if path != "time"}
+    columns = {path: a.shape[1] for path, (a, _) in datasets.items()}
     if len(set(columns.values())) == 1 and n_m not in columns.values():
         # all the (time, magnet) arrays agree, so the name list is the odd one out
         raise RunRecordError("magnets/names", f"has {n_m} names but the gap and magnet arrays have "
@@ -217,10 +234,14 @@ def _normalise(run: RunRecord) -> dict:
     for path, cols in columns.items():
         if cols != n_m:
             raise RunRecordError(path, f"has {cols} magnet columns but magnets/names has {n_m} names")
+    return datasets
 
-    if not isinstance(run.bodies, dict):
-        raise RunRecordError("bodies", f"must be a dict, got {type(run.bodies).__name__}")
-    for body, q in run.bodies.items():
+
+def _bodies(bodies, n_t: int) -> dict:
+    if not isinstance(bodies, dict):
+        raise RunRecordError("bodies", f"must be a dict, got {type(bodies).__name__}")
+    datasets = {}
+    for body, q in bodies.items():
         if not isinstance(body, str) or not body or "/" in body or body in (".", ".."):
             raise RunRecordError(f"bodies/{body}", "body names must be non-empty strings without '/'")
         _keys(q, f"bodies/{body}", list(BODY_FIELDS))
@@ -230,11 +251,16 @@ def _normalise(run: RunRecord) -> dict:
             if a.shape[0] != n_t:
                 raise RunRecordError(path, f"has {a.shape[0]} time rows but time has n_t = {n_t}")
             datasets[path] = (a, fld)
+    return datasets
 
+
+def _guideway(tree) -> dict:
+    """The guideway/ leaves, each an (array, unit) pair, with their schema field and unit."""
     leaf_field = next(f for f in schema.FIELDS if f.path == "guideway/{path}")
     declared = {f.path: f for f in schema.FIELDS if f.path.startswith("guideway/girders/")}
     s_field = next(f for f in schema.FIELDS if f.path == "guideway/s")
-    for name, leaf in flatten_guideway(run.guideway).items():
+    datasets = {}
+    for name, leaf in flatten_guideway(tree).items():
         path = f"guideway/{name}"
         if not (isinstance(leaf, tuple) and len(leaf) == 2):
             raise RunRecordError(path, "must be an (array, unit) pair")
@@ -247,19 +273,25 @@ def _normalise(run: RunRecord) -> dict:
             raise RunRecordError(path, f"not a numeric array (dtype {a.dtype})")
         fld = s_field if name == "s" else declared.get(path, leaf_field)
         datasets[path] = (a.astype(np.float64), fld, _unit(leaf[1], path))
-    _check_girders(datasets, n_t)
     if "guideway/s" in datasets:
         s, _, unit = datasets["guideway/s"]
         if s.ndim != 1 or unit != s_field.unit:
             raise RunRecordError("guideway/s", f"must be the 1-D stations in {s_field.unit}, got shape {s.shape} "
                                                f"in {unit}")
-    # A leaf may not also be a group ("alignment" and "alignment/x"): HDF5 cannot hold both.
+    return datasets
+
+
+def _check_tree(datasets: dict) -> None:
+    """A leaf may not also be a group ("alignment" and "alignment/x"): HDF5 cannot hold both."""
     for path in datasets:
         parts = path.split("/")
         for i in range(1, len(parts)):
             if "/".join(parts[:i]) in datasets:
                 raise RunRecordError("/".join(parts[:i]), f"is a dataset and also the group of {path}")
 
+
+def _attrs(run: RunRecord, n_m: int) -> dict:
+    """The file's attributes: status, config (TOML), provenance, solver statistics."""
     if not isinstance(run.status, str) or not (run.status == "ok" or run.status.startswith("failed: ")):
         raise RunRecordError("status", f"must be 'ok' or 'failed: <reason>', got {run.status!r}")
     config = run.config
@@ -291,7 +323,7 @@ def _normalise(run: RunRecord) -> dict:
         attrs["solver_stats"] = json.dumps(run.solver_stats, default=_jsonable, sort_keys=True)
     except (TypeError, ValueError) as err:
         raise RunRecordError("solver_stats", f"not JSON serialisable ({err})") from None
-    return {"datasets": datasets, "names": names, "attrs": attrs}
+    return attrs
 
 
 def _check_girders(datasets: dict, n_t: int) -> None:
