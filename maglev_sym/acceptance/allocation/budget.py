@@ -1,8 +1,9 @@
 """Sensitivities and the tolerance budget at the allocated spec (docs/allocation.md §5).
 
 Sensitivity: dP_upper / dlog(tol) per criterion and speed (the engine's LogGradient, else central
-differences of log P_upper of step optimise.FD_STEP), and the FORM alpha^2 per tolerance where the
-engine has a design point (problem.Importance).
+differences of log P_upper of step optimise.FD_STEP), and the FORM design point (beta, alpha^2 per
+tolerance, form_factors.py): the nonlinear engine's where its estimate has one, else the
+reliability's own (problem.Importance: the linear-Gaussian surrogate's, exact on it).
 
 Budget, an RSS stack-up (docs/allocation.md §5): the criterion's variance budget is what its
 tolerances may take before it reaches its target. With f* the largest factor all tolerances can be
@@ -11,7 +12,9 @@ tolerance i the share (1 / f*^2) e_i / sum_j e_j of it, e_i = d log P_upper / d 
 criterion's deciding speed (the one with the least margin). For a Gaussian response at distance b
 from failure, sigma^2 = sum_i (c_i tol_i)^2 and P a function of b / sigma alone, this is the
 mechanical stack-up's percent contribution (c_i tol_i)^2 / sigma_allowed^2 exactly; the shares sum
-to the part used, 1 / f*^2 (<= 1 where the criterion passes), and 1 - 1 / f*^2 is spare.
+to the part used, 1 / f*^2 (<= 1 where the criterion passes), and 1 - 1 / f*^2 is spare. The budget
+is of the allowed variance, alpha^2 of the present one: there share_i = used alpha_i^2 / (1 -
+alpha_residual^2).
 """
 from __future__ import annotations
 
@@ -19,6 +22,7 @@ import math
 from dataclasses import dataclass
 
 from .optimise import FD_STEP, largest_passing
+from .form_factors import DesignPoint
 from .problem import Importance, LogGradient, Problem
 
 
@@ -37,6 +41,14 @@ def log_p_gradient(problem: Problem, values: dict, speed: float) -> dict:
     return out
 
 
+def design_points(problem: Problem, values: dict, speed: float, engine: dict | None = None) -> dict:
+    """{criterion: DesignPoint} at ``values``: ``engine``'s ({speed: {criterion: DesignPoint}},
+    form_factors.of_report) where it has one, else the reliability's (problem.Importance)."""
+    rel = problem.reliability
+    own = dict(rel.importance(values, speed)) if isinstance(rel, Importance) else {}
+    return {**own, **(engine or {}).get(float(speed), {})}
+
+
 @dataclass
 class Budget:
     criterion: str
@@ -45,6 +57,7 @@ class Budget:
     target: float
     factor: float            # f*
     shares: dict             # tolerance -> share of the variance budget
+    design: DesignPoint | None = None    # at the deciding speed
 
     @property
     def used(self) -> float:
@@ -55,8 +68,8 @@ class Budget:
         return 1.0 - self.used
 
 
-def budgets(problem: Problem, values: dict) -> list:
-    """One Budget per criterion (module docstring)."""
+def budgets(problem: Problem, values: dict, engine: dict | None = None) -> list:
+    """One Budget per criterion (module docstring); ``engine`` as design_points takes it."""
     m = problem.log_margins(values)
     out = []
     for c in problem.reliability.criteria:
@@ -69,20 +82,20 @@ def budgets(problem: Problem, values: dict) -> list:
         total = sum(g.values())
         used = f**-2
         shares = {n: used * g[n] / total if total > 0 else 0.0 for n in problem.names}
-        out.append(Budget(c, v, problem.p(values, v)[c], problem.targets[c], f, shares))
+        out.append(Budget(c, v, problem.p(values, v)[c], problem.targets[c], f, shares,
+                          design_points(problem, values, v, engine).get(c)))
     return out
 
 
-def sensitivities(problem: Problem, values: dict) -> dict:
-    """{speed: {criterion: {"dP_dlog": {tol: value}, "alpha2": {tol: value} or None}}}."""
-    rel = problem.reliability
+def sensitivities(problem: Problem, values: dict, engine: dict | None = None) -> dict:
+    """{speed: {criterion: {"dP_dlog": {tol: value}, "form": DesignPoint.as_dict() or None}}}."""
     out = {}
     for v in problem.speeds:
         p, g = problem.p(values, v), log_p_gradient(problem, values, v)
-        a2 = rel.importance(values, v) if isinstance(rel, Importance) else {}
+        d = design_points(problem, values, v, engine)
         out[v] = {c: {"dP_dlog": {n: p[c] * g[c][n] for n in problem.names},
-                      "alpha2": dict(a2[c]) if c in a2 else None} for c in rel.criteria}
+                      "form": d[c].as_dict() if c in d else None} for c in problem.reliability.criteria}
     return out
 
 
-__all__ = ["Budget", "budgets", "log_p_gradient", "sensitivities"]
+__all__ = ["Budget", "budgets", "design_points", "log_p_gradient", "sensitivities"]

@@ -121,5 +121,11 @@ class Calibrated:
             out[c] = {n: g[n] + k.w.get(n, 0.0) for n in g}
         return out
 
+    def importance(self, tolerances, speed_kmh):
+        """The surrogate's design points at s tol (docs/allocation.md §5: the secant term is a
+        correction of log P, not of the limit state, and is not in them)."""
+        return {c: self.surrogate.importance({n: self.scale(c, speed_kmh) * x for n, x in tolerances.items()},
+                                             speed_kmh)[c] for c in self.criteria}
+
 
 __all__ = ["Calibrated", "RELEVANT"]

@@ -19,6 +19,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .form_factors import deciding
+
 
 @dataclass(frozen=True)
 class GaussianResponse:
@@ -75,6 +77,10 @@ class LinearGaussian:
             grads = [r.log_gradient(tolerances) for r in self.responses(speed_kmh)[c]]
             out[c] = {n: sum(p * g[n] for p, g in zip(ps, grads)) / total if total > 0 else 0.0 for n in tolerances}
         return out
+
+    def importance(self, tolerances, speed_kmh):
+        """{criterion: form_factors.DesignPoint} of its deciding response (FORM is exact on this form)."""
+        return {c: deciding(rs, tolerances, speed_kmh, self.label) for c, rs in self.responses(speed_kmh).items()}
 
 
 __all__ = ["GaussianResponse", "LinearGaussian"]

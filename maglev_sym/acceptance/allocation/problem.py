@@ -35,9 +35,9 @@ class LogGradient(Protocol):
 
 @runtime_checkable
 class Importance(Protocol):
-    def importance(self, tolerances: Mapping[str, float], speed_kmh: float) -> Mapping[str, Mapping[str, float]]:
-        """{criterion: {tolerance: FORM alpha^2 summed over the tolerance's inputs}} where there is a
-        design point."""
+    def importance(self, tolerances: Mapping[str, float], speed_kmh: float) -> Mapping:
+        """{criterion: form_factors.DesignPoint (beta, FORM alpha^2 per tolerance summed over the
+        tolerance's inputs)} where there is a design point."""
 
 
 @dataclass

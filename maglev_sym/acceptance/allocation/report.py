@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import math
 
+from .form_factors import OTHER, RESIDUAL
+
 
 def _mm(x) -> str:
     return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{1e3 * x:.3g}"
@@ -46,6 +48,27 @@ def _survey_bands(r: dict) -> list:
     return L
 
 
+def _budget_table(budget: list, names: list) -> list:
+    """Per criterion its budget shares and, where it has a design point, its FORM alpha^2 (docs/allocation.md §5)."""
+    extra = [k for k in (RESIDUAL, OTHER) if any(b["design"] and k in b["design"]["alpha2"] for b in budget)]
+
+    def a2(b, n):
+        return "-" if b["design"] is None or n not in b["design"]["alpha2"] else f"{b['design']['alpha2'][n]:.3f}"
+    L = ["", "## Budget: share of each criterion's variance budget (RSS stack-up), and FORM alpha^2 "
+             "(share of the present variance at the design point; docs/allocation.md §5)", "",
+         "| tolerance | " + " | ".join(f"{b['criterion']} @ {b['speed']:g} km/h: share | alpha^2" for b in budget)
+         + " |", "|---" * (2 * len(budget) + 1) + "|"]
+    for n in names + extra:
+        L.append(f"| {n} | " + " | ".join(f"{b['shares'][n]:.3f} | {a2(b, n)}" if n in b["shares"] else
+                                          f"- | {a2(b, n)}" for b in budget) + " |")
+    L.append("| **used** (1/f*^2); beta | " + " | ".join(
+        f"{b['used']:.3f} | " + ("-" if b["design"] is None else f"{b['design']['beta']:.3g}") for b in budget) + " |")
+    L.append("| spare | " + " | ".join(f"{b['spare']:.3f} | " for b in budget) + " |")
+    L += [""] + [f"- alpha^2 of {b['criterion']}: " + ("no design point" if b["design"] is None else
+                                                     b["design"]["source"]) for b in budget]
+    return L
+
+
 def markdown(r: dict, spec_name: str) -> str:
     status = "a passing spec was found" if r["status"] == 0 else "NO passing spec within the bounds"
     L = [f"# Tolerance allocation: {spec_name}", "",
@@ -73,20 +96,14 @@ def markdown(r: dict, spec_name: str) -> str:
                  f"| {a['target']:.3g} |")
     if r["status"] != 0:
         return "\n".join(L) + "\n"
-    L += ["", "## Budget: share of each criterion's variance budget (RSS stack-up, docs/allocation.md §5)", "",
-          "| tolerance | " + " | ".join(f"{b['criterion']} @ {b['speed']:g} km/h" for b in r["budget"]) + " |",
-          "|---" * (len(r["budget"]) + 1) + "|"]
     names = list(r["allocated"])
-    for n in names:
-        L.append(f"| {n} | " + " | ".join(f"{b['shares'][n]:.3f}" for b in r["budget"]) + " |")
-    L.append("| **used** (1/f*^2) | " + " | ".join(f"{b['used']:.3f}" for b in r["budget"]) + " |")
-    L.append("| spare | " + " | ".join(f"{b['spare']:.3f}" for b in r["budget"]) + " |")
+    L += _budget_table(r["budget"], names)
     L += ["", "## Sensitivities dP_upper/dlog(tol) at the allocated spec", ""]
     for v, per in r["sensitivities"].items():
         for c, s in per.items():
             row = ", ".join(f"{n} {g:.3g}" for n, g in s["dP_dlog"].items())
-            a2 = "" if s["alpha2"] is None else \
-                "; FORM alpha^2: " + ", ".join(f"{n} {a:.3g}" for n, a in s["alpha2"].items())
+            a2 = "" if s["form"] is None else f"; FORM beta {s['form']['beta']:.3g}, alpha^2: " + \
+                ", ".join(f"{n} {a:.3g}" for n, a in s["form"]["alpha2"].items())
             L.append(f"- {c} at {float(v):g} km/h: {row}{a2}")
     L += ["", "## Trade-off curves (passing combinations below each curve) [mm]", ""]
     for t in r["tradeoffs"]:
@@ -109,7 +126,7 @@ def figure(r: dict, path) -> None:
     from ...store.files import pyplot, save_figure
     plt = pyplot()
     names = list(r["allocated"])
-    colour = {n: plt.cm.tab20(i % 20) for i, n in enumerate(names + ["spare"])}
+    colour = {n: plt.cm.tab20(i % 20) for i, n in enumerate(names + ["spare", RESIDUAL, OTHER])}
     fig, ax = plt.subplots(2, 2, figsize=(14, 9))
     y = np.arange(len(names))
     ax[0, 0].barh(y - 0.2, [1e3 * r["start"][n] for n in names], 0.4, label="start")
@@ -118,13 +135,21 @@ def figure(r: dict, path) -> None:
     ax[0, 0].xaxis.set_minor_formatter(NullFormatter())
     ax[0, 0].legend()
     if r["status"] == 0:
-        left = np.zeros(len(r["budget"]))
-        rows = [f"{b['criterion']} @ {b['speed']:g}" for b in r["budget"]]
-        for n in names + ["spare"]:
-            w = [b["shares"][n] if n in b["shares"] else b[n] for b in r["budget"]]
-            ax[0, 1].barh(rows, w, left=left, label=n, color=colour[n])
-            left += np.array(w)
-        ax[0, 1].set(xlabel="share of the variance budget", title="Budget", xlim=(0, 1))
+        rows, bars = [], []
+        for b in r["budget"]:
+            rows.append(f"{b['criterion']} @ {b['speed']:g}: budget")
+            bars.append({**b["shares"], "spare": b["spare"]})
+            if b["design"] is not None:
+                rows.append(f"{b['criterion']} @ {b['speed']:g}: FORM alpha^2")
+                bars.append(b["design"]["alpha2"])
+        left = np.zeros(len(rows))
+        for n in names + ["spare", RESIDUAL, OTHER]:
+            w = np.array([bar.get(n, 0.0) for bar in bars])
+            if w.any():
+                ax[0, 1].barh(rows, w, left=left, label=n, color=colour[n])
+                left += w
+        ax[0, 1].set(xlabel="share of the variance budget (alpha^2: of the present variance)", title="Budget",
+                     xlim=(0, 1))
         ax[0, 1].legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
         for t in r["tradeoffs"]:
             p = np.array([q for q in t["points"] if not math.isnan(q[1])])

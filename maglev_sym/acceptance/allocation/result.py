@@ -17,8 +17,9 @@ def _p_table(problem: Problem, values: dict) -> list:
             for v in problem.speeds for c in problem.reliability.criteria]
 
 
-def run(problem: Problem, log=lambda *_: None, res: Allocation | None = None) -> dict:
-    """The report of ``res`` (an allocation already made, e.g. by correct.py), else of allocate(problem)."""
+def run(problem: Problem, log=lambda *_: None, res: Allocation | None = None, engine: dict | None = None) -> dict:
+    """The report of ``res`` (an allocation already made, e.g. by correct.py), else of allocate(problem);
+    ``engine``: the engine's design points at ``res`` (budget.design_points)."""
     t0 = time.perf_counter()
     if res is None:
         log("allocate: optimising")
@@ -35,9 +36,10 @@ def run(problem: Problem, log=lambda *_: None, res: Allocation | None = None) ->
     out["uniform"] = {"factor": f, "cost": c_uni}
     if res.status == 0:
         log("allocate: sensitivities and budget")
-        out["sensitivities"] = {str(v): s for v, s in sensitivities(problem, res.values).items()}
-        bud = budgets(problem, res.values)
-        out["budget"] = [{**b.__dict__, "used": b.used, "spare": b.spare} for b in bud]
+        out["sensitivities"] = {str(v): s for v, s in sensitivities(problem, res.values, engine).items()}
+        bud = budgets(problem, res.values, engine)
+        out["budget"] = [{**b.__dict__, "design": b.design and b.design.as_dict(), "used": b.used, "spare": b.spare}
+                         for b in bud]
         log("allocate: trade-off curves")
         out["tradeoffs"] = [{"first": a, "second": b, "points": tradeoff(problem, res.values, a, b)}
                             for a, b in pairs(bud)]
