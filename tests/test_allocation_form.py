@@ -1,6 +1,7 @@
 """FORM importance factors per tolerance (allocation/form_factors.py, docs/allocation.md §5): the
 linear-Gaussian surrogate's design point against OpenTURNS' FORM of the same limit state, the budget's
 shares against alpha^2, and the engine's design point summed per tolerance."""
+import json
 import math
 
 import pytest
@@ -11,6 +12,7 @@ from maglev_sym.acceptance.allocation.cost import CostItem, CostModel
 from maglev_sym.acceptance.allocation.form_factors import OTHER, RESIDUAL, of_report, tolerance_of
 from maglev_sym.acceptance.allocation.gaussian import GaussianResponse, LinearGaussian
 from maglev_sym.acceptance.allocation.problem import Problem
+from test_allocate_command import spec_dir  # noqa: F401  (the fixture)
 
 OMEGA = 20.0        # 1/s: rate per unit response, the same for every term, so nu_0 is fixed
 SPEED = 100.0
@@ -104,9 +106,9 @@ def _report():
     """Two groups at one speed: contact decided by the night state (the larger upper bound), which has a
     design point; lateral clearance decided by the other group, which has none."""
     return {"groups": [
-        {"case": "case 2 [night]", "speed_kmh": 80, "roughness_realisation": 1,
+        {"case": "case 2 [night]", "speed_kmh": 80, "roughness_realisation": 1, "runs": 10,
          "criteria": {"contact": _entry(3e-7, U_STAR), "lateral_clearance": _entry(1e-9, {"supports.lateral[x]": 1.0})}},
-        {"case": "case 2 [none]", "speed_kmh": 80, "roughness_realisation": 1,
+        {"case": "case 2 [none]", "speed_kmh": 80, "roughness_realisation": 1, "runs": 10,
          "criteria": {"contact": _entry(1e-8, {"camber[girder from s=0]": 1.0}), "lateral_clearance": _entry(2e-7, None)},
          }]}
 
@@ -169,3 +171,46 @@ def test_every_input_of_the_paper_model_belongs_to_a_tolerance_of_its_spec():
     tol = tolerance_vector(spec)
     mapped = {tolerance_of(model.names(i), tol) for i in range(model.n_inputs)}
     assert OTHER not in mapped and mapped == set(tol)
+
+
+def test_the_nonlinear_engine_keeps_the_design_points_of_each_evaluation(monkeypatch, tmp_path):
+    """NonlinearEngine.evaluate keeps the design points of its reliability report, per tolerance, for
+    the tolerances it evaluated and for no others (the report stands in for assess's)."""
+    from types import SimpleNamespace
+
+    from maglev_sym.acceptance.allocation.nonlinear import NonlinearEngine
+    from maglev_sym.acceptance.reliability import assess
+    ne = NonlinearEngine({}, None, tmp_path, tmp_path, None, 1e-6, log=lambda *_: None)
+    settings = SimpleNamespace(method="importance", budget=20, seed=1)
+    monkeypatch.setattr(ne, "prepare", lambda values: (tmp_path, None, settings, None))
+    monkeypatch.setattr(assess, "assess", lambda *a, **k: _report())
+    values = {"supports.vertical": 1e-3, "joints.step": 1e-3}
+    assert ne.evaluate(values) == {80.0: {"contact": 3e-7, "lateral_clearance": 2e-7}}
+    assert ne.design_points(values) == of_report(_report(), values)
+    assert ne.design_points({"supports.vertical": 2e-3, "joints.step": 1e-3}) == {}
+
+
+def test_allocation_files_report_the_design_points(monkeypatch, spec_dir):
+    """allocation.json holds beta and alpha^2 per tolerance (and the residual's) of each criterion at its
+    deciding speed and per speed; independent reference: the stand-in's one response per criterion,
+    alpha_i^2 = (c_i t_i)^2 / sigma^2 from its coefficients and the allocated tolerances. allocation.md
+    has the alpha^2 columns, the png the bars."""
+    from test_allocate_command import LAT, VERT, _allocate
+    rc, out = _allocate(monkeypatch, spec_dir, residual=1e-4)
+    assert rc == 0
+    r = json.loads((out / "allocation.json").read_text())
+    t = r["allocated"]
+    for b in r["budget"]:
+        k = b["speed"] / 80.0
+        coef = {n: k * c * t[n] for n, c in (VERT if b["criterion"] == "contact" else LAT).items()}
+        s2 = sum(x * x for x in coef.values()) + 1e-4**2
+        d = b["design"]
+        assert set(d["alpha2"]) == set(t) | {RESIDUAL}
+        for n in t:
+            assert d["alpha2"][n] == pytest.approx(coef.get(n, 0.0) ** 2 / s2, rel=1e-9, abs=1e-15)
+        assert d["alpha2"][RESIDUAL] == pytest.approx(1e-8 / s2, rel=1e-9)
+        assert d["beta"] == pytest.approx((0.006 if b["criterion"] == "contact" else 0.01) / math.sqrt(s2), rel=1e-9)
+        assert r["sensitivities"][str(b["speed"])][b["criterion"]]["form"] == d
+    md = (out / "allocation.md").read_text()
+    assert "share | alpha^2" in md and f"| {RESIDUAL} | - | " in md
+    assert (out / "allocation.png").stat().st_size > 10_000

@@ -63,19 +63,19 @@ def run(args) -> int:
                 "iterations": history, "max_iterations": iterations, "margin": margin, "trust": trust,
                 "runs_computed": ne.runs_computed, "runs": sum(h["runs"] for h in history),
                 "settings": {k: ne.evaluations[-1][k] for k in ("method", "budget", "seed")} if history else None}
-        return _finish(args, problem, spec, doc, out, res, info, log, t0)
+        return _finish(args, problem, spec, doc, out, res, info, log, t0, ne.design_points(res.values))
     return on_engine(args, "allocate", out, work)
 
 
-def _finish(args, problem, spec, doc, out, res, info, log, t0) -> int:
+def _finish(args, problem, spec, doc, out, res, info, log, t0, design_points=None) -> int:
     """Everything reported on ``problem`` at the allocation ``res`` (None: allocate on it here), written;
-    its seconds counted from ``t0``, the command's start."""
+    its seconds counted from ``t0``, the command's start; ``design_points``: the engine's at ``res``."""
     from ..acceptance.allocation.report import figure, markdown
     from ..acceptance.allocation.result import run as run_allocation
     from ..acceptance.allocation.spec_file import write_allocated_spec
     from ..acceptance.allocation.speed_survey import bands_document, survey_bands
     from ..store.files import write_json, write_text
-    r = run_allocation(problem, log, res)
+    r = run_allocation(problem, log, res, design_points)
     r.update(info)
     name = Path(args.spec).stem
     header = (f"maglev-sym allocate {args.spec} (--engine {info['engine']}): P_upper by the {r['reliability']}\n"

@@ -8,7 +8,9 @@ same seed at every tolerance set, so every evaluation draws the same u (common r
 and every run goes through the one run cache DIR/runs, so a killed allocation resumes. P_upper of
 a criterion at a speed is the largest upper 95 % bound per km (``ci95[1]``) of the groups (cases,
 thermal and service scenarios) run at that speed: the spec passes at a speed only if it passes in
-every one of them.
+every one of them. Where the engine's estimate has a design point (method "importance": the
+secant design point on the reduced as-built inputs), the evaluation keeps it summed per tolerance
+(form_factors.of_report).
 """
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ from pathlib import Path
 import tomli_w
 
 from ...store.files import write_json, write_text
+from .form_factors import of_report
 
 EVALUATIONS = "evaluations"
 
@@ -90,8 +93,13 @@ class NonlinearEngine:
                                  "runs_computed": self.engine.computed - before,
                                  "runs": sum(g["runs"] for g in report["groups"]),
                                  "seconds": time.perf_counter() - t0, "spec": str(d / "spec.toml"),
-                                 "method": settings.method, "budget": settings.budget, "seed": settings.seed})
+                                 "method": settings.method, "budget": settings.budget, "seed": settings.seed,
+                                 "design_points": of_report(report, values)})
         return p
+
+    def design_points(self, values: dict) -> dict:
+        """{speed: {criterion: DesignPoint}} of the engine's evaluation of ``values`` (none if not evaluated)."""
+        return next((e["design_points"] for e in self.evaluations if digest(e["values"]) == digest(values)), {})
 
 
 __all__ = ["CountingEngine", "NonlinearEngine", "spec_document"]

@@ -126,7 +126,7 @@ def figure(r: dict, path) -> None:
     from ...store.files import pyplot, save_figure
     plt = pyplot()
     names = list(r["allocated"])
-    colour = {n: plt.cm.tab20(i % 20) for i, n in enumerate(names + ["spare", RESIDUAL, OTHER])}
+    colour = {n: plt.cm.tab20(i % 20) for i, n in enumerate(names + ["spare"])} | {RESIDUAL: "0.65", OTHER: "0.4"}
     fig, ax = plt.subplots(2, 2, figsize=(14, 9))
     y = np.arange(len(names))
     ax[0, 0].barh(y - 0.2, [1e3 * r["start"][n] for n in names], 0.4, label="start")
