@@ -82,8 +82,9 @@ def test_the_corrected_surrogate_design_point_is_the_surrogate_at_the_scaled_tol
 
 
 def test_budget_shares_are_proportional_to_alpha2():
-    """Independent reference: the derivation of docs/allocation.md §5: where P depends on b / sigma alone,
-    e_i = b^2 (c_i t_i)^2 / sigma^4, so share_i = used alpha_i^2 / (1 - alpha_residual^2); the budget
+    """Independent reference: the derivation of docs/allocation.md §5: where P depends on b / sigma alone
+    (Rice's form, nu_0 fixed), e_i = b^2 (c_i t_i)^2 / sigma^4, so share_i = used alpha_i^2 / (1 -
+    alpha_residual^2); the budget
     (of the allowed variance) and alpha^2 (of the present one) differ by that one factor."""
     (bud,) = budgets(_problem(_surrogate(FIRST)), TOL)
     a2 = bud.design.alpha2
@@ -92,8 +93,8 @@ def test_budget_shares_are_proportional_to_alpha2():
         assert bud.shares[n] == pytest.approx(bud.used * a2[n] / (1 - a2[RESIDUAL]), rel=1e-9)
 
 
-def _entry(ci_high, design_point):
-    return {"kind": "safety", "ci95": [0.0, ci_high], "design_point": design_point, "method": "importance",
+def _entry(ci_high, design_point, method="importance"):
+    return {"kind": "safety", "ci95": [0.0, ci_high], "design_point": design_point, "method": method,
             "extra": {"form": {"on": "surrogate"}}}
 
 
@@ -127,6 +128,13 @@ def test_engine_design_point_summed_per_tolerance():
             OTHER: 2.25 / n2, "joints.offset": 0.09 / n2}
     assert d.alpha2 == pytest.approx(want, rel=1e-12)
     assert "night" in d.source
+
+
+def test_a_sampled_nearest_failure_is_not_a_design_point():
+    """Subset simulation's design_point entry is the failing sample nearest the origin: no alpha^2 from it."""
+    rep = _report()
+    rep["groups"][0]["criteria"]["contact"]["method"] = "subset"
+    assert of_report(rep, ["supports.vertical"]) == {}
 
 
 def test_engine_design_point_replaces_the_surrogate_one_where_it_has_one():

@@ -7,6 +7,7 @@ every speed together, with their budget, trade-offs and speed bands (docs/alloca
   gaussian.py          a linear-Gaussian reliability (Rice's formula): reduced cases, the surrogate
   optimise.py          SLSQP in log-tolerance space; the uniformly scaled comparison
   budget.py            sensitivities and the tolerance budget (RSS stack-up)
+  form_factors.py      FORM design points: beta and alpha^2 per tolerance (surrogate's, engine's)
   curves.py            allowables, trade-off curves, speed bands
   linear_surrogate.py  the linear-model surrogate of the reliability engine (spectral sigma, Rice)
   calibrated.py        the surrogate corrected to the nonlinear engine (spread scale, secant term)

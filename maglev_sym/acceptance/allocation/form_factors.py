@@ -14,7 +14,8 @@ The engine's design point (reliability/estimate.py Estimate.design_point, {input
 the as-built model's inputs (guideway/asbuilt/model.py): alpha_k^2 = (u*_k / |u*|)^2 per input,
 summed over the inputs each tolerance scales (INPUT_BLOCKS: the input's block, the name before
 '['); inputs that no tolerance of the allocation scales (service settlement, an item at zero) are
-OTHER.
+OTHER. Only the FORM-based methods' design points count (FORM_METHODS): subset simulation and Monte
+Carlo report the failing sample nearest the origin, a sample, not a design point.
 """
 from __future__ import annotations
 
@@ -22,6 +23,7 @@ import math
 from dataclasses import dataclass
 
 RESIDUAL = "residual"
+FORM_METHODS = ("form", "importance")
 OTHER = "other inputs"
 
 #: the as-built model's input block -> the tolerance (tolerances.py) that scales it
@@ -76,7 +78,7 @@ def of_inputs(u_star: dict, tolerances, source: str) -> DesignPoint:
 def of_report(report: dict, tolerances) -> dict:
     """{speed: {criterion: DesignPoint}} of a reliability report (reliability/assess.py assess): per
     speed and safety criterion, the design point of the group whose upper bound decides there (the
-    largest ci95[1], as nonlinear.py takes P_upper), where that group's estimate has one."""
+    largest ci95[1], as nonlinear.py takes P_upper), where that group's estimate is FORM-based."""
     deciding_group = {}
     for g in report["groups"]:
         for c, e in g["criteria"].items():
@@ -85,7 +87,7 @@ def of_report(report: dict, tolerances) -> dict:
                 deciding_group[key] = (g, e)
     out = {}
     for (v, c), (g, e) in deciding_group.items():
-        if e.get("design_point"):
+        if e.get("design_point") and e["method"] in FORM_METHODS:
             on = e.get("extra", {}).get("form", {}).get("on", "limit state")
             src = (f"the nonlinear engine's design point ({e['method']}, FORM on the {on}; {g['case']}, "
                    f"roughness realisation {g.get('roughness_realisation')})")
@@ -93,5 +95,5 @@ def of_report(report: dict, tolerances) -> dict:
     return out
 
 
-__all__ = ["DesignPoint", "INPUT_BLOCKS", "OTHER", "RESIDUAL", "deciding", "of_inputs", "of_report",
+__all__ = ["DesignPoint", "FORM_METHODS", "INPUT_BLOCKS", "OTHER", "RESIDUAL", "deciding", "of_inputs", "of_report",
            "of_response", "tolerance_of"]
