@@ -69,6 +69,13 @@ def test_surrogate_design_point_is_openturns_form_of_its_deciding_response():
     assert sum(d.alpha2.values()) == pytest.approx(1.0, abs=1e-12)
 
 
+def test_a_criterion_that_does_not_vary_has_no_design_point():
+    """sigma = 0 (no tolerance reaches the response, no residual): g never reaches 0, no design point."""
+    flat = GaussianResponse(0.004, {"a": 0.0}, 0.0, {"a": 0.0}, 0.0)
+    rel = LinearGaussian(["gap", "flat"], lambda v: {"gap": [_rice(FIRST)], "flat": [flat]}, "reduced")
+    assert list(rel.importance(TOL, SPEED)) == ["gap"]
+
+
 def test_the_corrected_surrogate_design_point_is_the_surrogate_at_the_scaled_tolerances():
     """Independent reference: OpenTURNS FORM of the limit state with every tolerance s times larger
     (the spread scale of calibrated.py); the residual is not scaled."""

@@ -124,8 +124,9 @@ class Calibrated:
     def importance(self, tolerances, speed_kmh):
         """The surrogate's design points at s tol (docs/allocation.md §5: the secant term is a
         correction of log P, not of the limit state, and is not in them)."""
-        return {c: self.surrogate.importance({n: self.scale(c, speed_kmh) * x for n, x in tolerances.items()},
-                                             speed_kmh)[c] for c in self.criteria}
+        out = {c: self.surrogate.importance({n: self.scale(c, speed_kmh) * x for n, x in tolerances.items()},
+                                            speed_kmh).get(c) for c in self.criteria}
+        return {c: d for c, d in out.items() if d is not None}
 
 
 __all__ = ["Calibrated", "RELEVANT"]

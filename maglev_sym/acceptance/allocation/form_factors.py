@@ -49,9 +49,12 @@ def of_response(r, tol: dict, source: str) -> DesignPoint:
     return DesignPoint(r.b / math.sqrt(s2), alpha2, source)
 
 
-def deciding(responses, tol: dict, speed_kmh: float, source: str) -> DesignPoint:
-    """The design point of the response with the largest P among ``responses``."""
+def deciding(responses, tol: dict, speed_kmh: float, source: str) -> DesignPoint | None:
+    """The design point of the response with the largest P among ``responses``; None where none varies
+    (sigma = 0: no failure point at any finite u)."""
     k = max(range(len(responses)), key=lambda i: responses[i].log_p(tol, speed_kmh))
+    if responses[k].sigmas(tol)[0] <= 0:
+        return None
     return of_response(responses[k], tol, f"{source}, response {k + 1} of {len(responses)}")
 
 

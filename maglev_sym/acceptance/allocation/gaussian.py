@@ -80,7 +80,8 @@ class LinearGaussian:
 
     def importance(self, tolerances, speed_kmh):
         """{criterion: form_factors.DesignPoint} of its deciding response (FORM is exact on this form)."""
-        return {c: deciding(rs, tolerances, speed_kmh, self.label) for c, rs in self.responses(speed_kmh).items()}
+        out = {c: deciding(rs, tolerances, speed_kmh, self.label) for c, rs in self.responses(speed_kmh).items()}
+        return {c: d for c, d in out.items() if d is not None}
 
 
 __all__ = ["GaussianResponse", "LinearGaussian"]
