@@ -115,10 +115,11 @@ def _report():
     design point; lateral clearance decided by the other group, which has none."""
     return {"groups": [
         {"case": "case 2 [night]", "speed_kmh": 80, "roughness_realisation": 1, "runs": 10,
-         "criteria": {"contact": _entry(3e-7, U_STAR), "lateral_clearance": _entry(1e-9, {"supports.lateral[x]": 1.0})}},
+         "criteria": {"contact": _entry(3e-7, U_STAR),
+                      "lateral_clearance": _entry(1e-9, {"supports.lateral[x]": 1.0})}},
         {"case": "case 2 [none]", "speed_kmh": 80, "roughness_realisation": 1, "runs": 10,
-         "criteria": {"contact": _entry(1e-8, {"camber[girder from s=0]": 1.0}), "lateral_clearance": _entry(2e-7, None)},
-         }]}
+         "criteria": {"contact": _entry(1e-8, {"camber[girder from s=0]": 1.0}),
+                      "lateral_clearance": _entry(2e-7, None)}}]}
 
 
 def test_engine_design_point_summed_per_tolerance():

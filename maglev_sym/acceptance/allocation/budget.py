@@ -21,8 +21,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .optimise import FD_STEP, largest_passing
 from .form_factors import DesignPoint
+from .optimise import FD_STEP, largest_passing
 from .problem import Importance, LogGradient, Problem
 
 

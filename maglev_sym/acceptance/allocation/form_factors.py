@@ -23,8 +23,8 @@ import math
 from dataclasses import dataclass
 
 RESIDUAL = "residual"
-FORM_METHODS = ("form", "importance")
 OTHER = "other inputs"
+FORM_METHODS = ("form", "importance")
 
 #: the as-built model's input block -> the tolerance (tolerances.py) that scales it
 INPUT_BLOCKS = {"supports.vertical": "supports.vertical", "supports.lateral": "supports.lateral",
@@ -82,14 +82,14 @@ def of_report(report: dict, tolerances) -> dict:
     """{speed: {criterion: DesignPoint}} of a reliability report (reliability/assess.py assess): per
     speed and safety criterion, the design point of the group whose upper bound decides there (the
     largest ci95[1], as nonlinear.py takes P_upper), where that group's estimate is FORM-based."""
-    deciding_group = {}
+    decides = {}
     for g in report["groups"]:
         for c, e in g["criteria"].items():
             key = (float(g["speed_kmh"]), c)
-            if e["kind"] == "safety" and (key not in deciding_group or e["ci95"][1] > deciding_group[key][1]["ci95"][1]):
-                deciding_group[key] = (g, e)
+            if e["kind"] == "safety" and (key not in decides or e["ci95"][1] > decides[key][1]["ci95"][1]):
+                decides[key] = (g, e)
     out = {}
-    for (v, c), (g, e) in deciding_group.items():
+    for (v, c), (g, e) in decides.items():
         if e.get("design_point") and e["method"] in FORM_METHODS:
             on = e.get("extra", {}).get("form", {}).get("on", "limit state")
             src = (f"the nonlinear engine's design point ({e['method']}, FORM on the {on}; {g['case']}, "
