@@ -35,6 +35,8 @@ def write(d, name, extra=""):
     ("[reliability.criteria]\nlevitation_margin = {threshold = 0.1}\n", [],
      "reliability.criteria.levitation_margin.current_limit"),
     ("", ["--target", "2"], "--target"),
+    ("roughness_realisations = 0\n", [], "reliability.roughness_realisations"),
+    ("roughness_realisations = 2\n", ["--method", "extremes"], "reliability.roughness_realisations"),
 ])
 def test_bad_input_exits_2(spec_dir, tmp_path, capsys, extra, args, field):
     rc = main(["reliability", write(spec_dir, "bad.toml", extra), "-o", str(tmp_path / "o"), *args])

@@ -4,7 +4,8 @@ Monte Carlo its whole u, every support, joint, girder and roughness input; for F
 sampling and subset simulation the structural inputs near the path, the roughness that of the spec's
 first realisation, so their estimate is conditional on it, importance sampling around the design
 point of the secants of one block of runs, secant.py; else the spec's per-joint defects,
-nonlinear.SpecDefects),
+nonlinear.SpecDefects), averaged over [reliability] roughness_realisations of the roughness where the
+input model fixes it (roughness_average.py: each realisation its own surrogate and seed),
 the nonlinear limit state, and per failure criterion one estimate
 (methods.py, with the linear surrogate of linear_surrogate.py for contact and lateral clearance
 under auto and importance; or the per-joint extremes of the same runs); headroom criteria are
@@ -34,11 +35,12 @@ from .extremes import classed_extremes, joint_classes
 from .linear_surrogate import SUPPORTED, LinearSurrogate
 from .methods import estimate
 from .nonlinear import NonlinearLimitState, SpecDefects
+from .roughness_average import Conditional, averaged
 from .secant import SecantLimitState
 from .settings import parse_settings
 from .verdict import below_target, decide, nearest_joint
 
-__all__ = ["FULL_INPUTS", "assess", "load", "make_plan"]
+__all__ = ["FULL_INPUTS", "assess", "load", "make_plan", "roughness_realisations"]
 
 #: the methods that draw an as-built spec's whole u (roughness included) per run; the others work on
 #: the structural inputs near the path, the roughness fixed (asbuilt_inputs.ReducedAsBuiltInputs)
@@ -87,6 +89,31 @@ def _extremes(ls, inputs, settings) -> dict:
     return out
 
 
+def roughness_realisations(inputs, settings) -> list | None:
+    """The roughness realisations an estimate of ``inputs`` is averaged over (roughness_average.py):
+    the input model's fixed one and the next ``roughness_realisations - 1``; None where every run
+    draws its own roughness (the whole as-built u, the per-joint extremes)."""
+    first = None if settings.method == "extremes" else getattr(inputs, "roughness_realisation", None)
+    return None if first is None else list(range(first, first + settings.roughness_realisations))
+
+
+def _surrogate(ls, inputs, crit, settings, out_dir, log, realisation=None) -> tuple:
+    """(surrogate, the criteria it serves) of ``ls`` on roughness ``realisation`` (None: the input
+    model's own): the linear model maps per-joint defects (SpecDefects); the as-built structural inputs
+    (ReducedAsBuiltInputs) have the secants of one block of runs instead."""
+    if settings.method not in ("auto", "importance"):
+        return None, ()
+    if isinstance(inputs, SpecDefects):
+        if not any(c.failure and c.name in SUPPORTED for c in crit):
+            return None, ()
+        ls.evaluate_block(np.zeros((1, ls.n_inputs)))          # y_0 of the surrogate: u = 0
+        base = read_run(out_dir / "runs" / f"{inputs.run(np.zeros(ls.n_inputs), 0, realisation).run_id}.h5")
+        return LinearSurrogate(inputs, crit, base, log=log), SUPPORTED
+    if isinstance(inputs, ReducedAsBuiltInputs):
+        return SecantLimitState(ls), tuple(c.name for c in crit)
+    return None, ()
+
+
 def make_plan(spec, settings, guideways=None) -> list:
     """(group, input model, criteria) of every case and speed (and thermal/service scenario of an
     as-built spec, whose drawn rails go into ``guideways``): everything validated before a run."""
@@ -99,6 +126,10 @@ def make_plan(spec, settings, guideways=None) -> list:
             inputs = model(spec, g, where, guideways)
         else:
             inputs = SpecDefects(spec, g, where)
+        if settings.roughness_realisations > 1 and roughness_realisations(inputs, settings) is None:
+            raise ConfigError("reliability.roughness_realisations", f"must be 1 with method {settings.method} on an "
+                                                                    "as-built spec (each of its runs draws its own "
+                                                                    "roughness already)")
         if inputs.n_inputs == 0:
             raise ConfigError("defects", f"{where}: no defect of the spec lies on the route the vehicle runs: "
                                          "nothing random to estimate")
@@ -112,7 +143,9 @@ def assess(spec, settings, plan, out_dir, engine, log=print) -> dict:
     out_dir = Path(out_dir)
     groups = []
     n_est = sum(1 if settings.method == "extremes" else sum(c.failure for c in crit) for _, _, crit in plan)
-    progress = StudyProgress("reliability", n_est * settings.budget, n_est * -(-settings.budget // settings.block),
+    n_rough = settings.roughness_realisations       # each realisation one more round (roughness_average.py)
+    progress = StudyProgress("reliability", n_est * n_rough * settings.budget,
+                             n_est * n_rough * (-(-settings.budget // settings.block) + (n_rough > 1)),
                              log=log, bar=getattr(engine, "progress", None))
     for g, inputs, crit in plan:
         ls = NonlinearLimitState(inputs, crit, engine, out_dir / "runs", progress=progress)
@@ -121,27 +154,28 @@ def assess(spec, settings, plan, out_dir, engine, log=print) -> dict:
             ext = _extremes(ls, inputs, settings)
             entries = {c.name: _entry(c, ext[c.name], settings.targets.get(c.kind), ls) for c in crit if c.failure}
         else:
-            surrogate, supported = None, ()
-            # the linear surrogate maps per-joint defects (SpecDefects); the as-built structural inputs
-            # (ReducedAsBuiltInputs) have the secants of one block of runs instead
-            if settings.method in ("auto", "importance") and isinstance(inputs, SpecDefects):
-                if any(c.failure and c.name in SUPPORTED for c in crit):
-                    ls.evaluate_block(np.zeros((1, ls.n_inputs)))          # y_0 of the surrogate: u = 0
-                    base = read_run(out_dir / "runs" / f"{inputs.run(np.zeros(ls.n_inputs), 0).run_id}.h5")
-                    surrogate, supported = LinearSurrogate(inputs, crit, base, log=log), SUPPORTED
-            elif settings.method in ("auto", "importance") and isinstance(inputs, ReducedAsBuiltInputs):
-                surrogate, supported = SecantLimitState(ls), tuple(c.name for c in crit)
+            realisations = roughness_realisations(inputs, settings)
+            views = [ls] if len(realisations) == 1 else [Conditional(ls, n) for n in realisations]
+            surrogates = [_surrogate(v, inputs, crit, settings, out_dir, log, None if v is ls else n)
+                          for v, n in zip(views, realisations)]
             for j, c in enumerate(crit):
                 if not c.failure:
                     continue
                 target = settings.targets[c.kind]
-                est = estimate(ls, settings.method, target=target * inputs.length_km, budget=settings.budget,
-                               surrogate=surrogate if c.name in supported else None, seed=settings.seed,
-                               block=settings.block, columns=[j],
-                               log=lambda m: log(f"{g.case.label} {g.speed:g} km/h {c.name}: {m}"))
+
+                def say(m, c=c):
+                    log(f"{g.case.label} {g.speed:g} km/h {c.name}: {m}")
+
+                def conditional(r, n, c=c, j=j, target=target, log_as=say):
+                    """The estimate on the r-th roughness realisation n, at its own seed."""
+                    return estimate(views[r], settings.method, target=target * inputs.length_km,
+                                    budget=settings.budget, seed=settings.seed + r, block=settings.block,
+                                    surrogate=surrogates[r][0] if c.name in surrogates[r][1] else None,
+                                    columns=[j], log=log_as)
+                est = averaged(conditional, realisations, progress=progress, log=say)
                 entries[c.name] = _entry(c, est, target, ls)
-                if isinstance(surrogate, LinearSurrogate):
-                    entries[c.name]["worst_case_margin_linear"] = surrogate.worst_case(c.name)
+                if isinstance(surrogates[0][0], LinearSurrogate):
+                    entries[c.name]["worst_case_margin_linear"] = surrogates[0][0].worst_case(c.name)
         headroom = {c.name: {"kind": c.kind, "threshold": c.threshold, "unit": c.unit, "source": c.source,
                              "worst_margin": ls.worst[c.name][0], "station": ls.worst[c.name][1], "runs": len(ls.run_ids)}
                     for c in crit if not c.failure and c.name in ls.worst}
@@ -149,12 +183,13 @@ def assess(spec, settings, plan, out_dir, engine, log=print) -> dict:
         label = g.case.label if g.scenario is None else f"{g.case.label} [{g.scenario_label}]"
         groups.append({"case": label, "scenario": g.scenario_label, "speed_kmh": g.speed, "inputs": inputs.n_inputs,
                        "roughness_realisation": getattr(inputs, "roughness_realisation", None),
+                       "roughness_realisations": roughness_realisations(inputs, settings),
                        "input_names": [inputs.names(i) for i in range(inputs.n_inputs)],
                        "length_km": inputs.length_km, "span": inputs.span, "runs": len(ls.run_ids),
                        "criteria": entries, "headroom": headroom, "geometry": geometry})
     verdict = decide(groups)
     return {"spec": spec.name, "method": settings.method, "targets": settings.targets, "budget": settings.budget,
-            "seed": settings.seed, "groups": groups, "passed": verdict["passed"], "deciding": verdict["deciding"]}
+            "seed": settings.seed, "roughness_realisations": settings.roughness_realisations, "groups": groups, "passed": verdict["passed"], "deciding": verdict["deciding"]}
 
 
 def _geometry(inputs, entries, ls, safety) -> dict:

@@ -44,6 +44,7 @@ class SpecDefects:
         self.study, self.cache = new_study(spec), {}
         self.realisation = spec.realisations[0]
         self.base_run = group_runs(spec, self.study, group, where, [self.realisation], None, self.cache)[0]
+        self.roughness_realisation = self.realisation    # what an estimate on this model is conditional on
         cfg = self.base_run.cfg
         self.overrides, self.origin = spec_overrides(spec, self.study, group.case, where, self.realisation,
                                                      None, self.cache)

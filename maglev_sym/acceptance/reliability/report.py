@@ -12,6 +12,7 @@ import numpy as np
 from ...store.files import pyplot, save_figure, write_json, write_text
 from ..report_set import json_safe
 from .estimate import per_km
+from .roughness_average import realisation_table
 
 __all__ = ["markdown", "plot", "write_report"]
 
@@ -40,7 +41,8 @@ def markdown(report: dict, png: str) -> str:
     t = report["targets"]
     lines = [f"# Reliability: {report['spec']}", "",
              f"Probability per km-passage of each failure criterion, with its 95 % interval and the vehicle runs "
-             f"spent (method asked: {report['method']}; targets: safety {t['safety']:g}, service {t['service']:g} "
+             f"spent (method asked: {report['method']}; averaged over {report['roughness_realisations']} roughness "
+             f"realisation(s) where the input model fixes the roughness; targets: safety {t['safety']:g}, service {t['service']:g} "
              f"per km). The spec passes when the upper end of every safety interval is below its target: "
              f"**{'passed' if report['passed'] else 'not shown'}**.", "", _deciding(report.get("deciding")), "",
              "| case | speed [km/h] | criterion | kind | threshold | P per km | 95 % interval | runs | method | "
@@ -59,6 +61,7 @@ def markdown(report: dict, png: str) -> str:
                   "that hurts most at each station): " + "; ".join(f"{g['case']} {g['speed_kmh']:g} km/h {n} margin "
                                                                    f"{m:.3g}" for g, n, m in worst) + "."]
     lines += _class_table(report)
+    lines += realisation_table(report)
     lines += ["", "Least margin seen: over every run the group spent (1 nominal, 0 on the limit); how far an "
               "extrapolated estimate reaches beyond what the runs showed.", "",
               "Headroom (reported, not failures): worst margin over every run spent, and where.", "",

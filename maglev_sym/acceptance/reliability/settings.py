@@ -7,6 +7,7 @@
     budget = 400               # vehicle runs per estimate (per criterion)
     block = 8                  # runs the engine gets at once (OpenTURNS' block size)
     seed = 1                   # OpenTURNS' generator: the same seed draws the same runs (resume)
+    roughness_realisations = 1 # the estimate averaged over this many roughness realisations (roughness_average.py)
     extremes = {family = "gumbel-square", block = 10}   # per-joint extremes (extremes.py)
     [reliability.criteria]     # criteria.py's criteria_from_table; omitted: its defaults
 """
@@ -22,6 +23,7 @@ __all__ = ["METHODS", "Settings", "parse_settings"]
 METHODS = ("auto", "importance", "subset", "extremes", "monte-carlo")
 TARGET_SAFETY = 1e-6
 TARGET_SERVICE = 1e-4
+MAX_REALISATIONS = 1000
 
 
 @dataclass
@@ -31,6 +33,7 @@ class Settings:
     budget: int = 400
     block: int = 8
     seed: int = 1
+    roughness_realisations: int = 1
     family: str = "gumbel-square"
     joints_per_block: int = 10
     criteria: dict = field(default_factory=dict)
@@ -42,7 +45,8 @@ def parse_settings(d: dict | None, method: str | None = None, target: float | No
     command line take precedence."""
     d = {} if d is None else d
     table(d, "reliability", {"method": False, "target_safety": False, "target_service": False, "budget": False,
-                             "block": False, "seed": False, "extremes": False, "criteria": False})
+                             "block": False, "seed": False,
+                             "roughness_realisations": False, "extremes": False, "criteria": False})
     s = Settings()
     s.method = choice(method or d.get("method", "auto"), "reliability.method" if method is None else "--method", METHODS)
     s.targets = {"safety": check_real(target if target is not None else d.get("target_safety", TARGET_SAFETY),
@@ -54,6 +58,11 @@ def parse_settings(d: dict | None, method: str | None = None, target: float | No
                        "--budget" if budget is not None else "reliability.budget", 10, 10_000_000)
     s.block = integer(d.get("block", s.block), "reliability.block", 1, 100_000)
     s.seed = integer(d.get("seed", s.seed), "reliability.seed", 0, 2**31 - 1)
+    s.roughness_realisations = integer(d.get("roughness_realisations", s.roughness_realisations),
+                                       "reliability.roughness_realisations", 1, MAX_REALISATIONS)
+    if s.roughness_realisations > 1 and s.method == "extremes":
+        raise ConfigError("reliability.roughness_realisations", "must be 1 with method extremes (each of its runs "
+                                                                "draws its own roughness already)")
     ex = d.get("extremes", {})
     table(ex, "reliability.extremes", {"family": False, "block": False})
     s.family = choice(ex.get("family", s.family), "reliability.extremes.family", FAMILIES)

@@ -77,7 +77,8 @@ def run_check(spec, out_dir, engine, log=print, study=None, settings=None, plan=
     errors = sum(1 for m in results.values() if str(m.get("status", "")).startswith("error"))
     report = {"spec": spec.name, "passed": verdict["passed"] and not errors, "deciding": verdict["deciding"],
               "reliability": {"method": settings.method, "targets": settings.targets, "budget": settings.budget,
-                              "seed": settings.seed, "runs": len(recorder.runs)},
+                              "seed": settings.seed, "roughness_realisations": settings.roughness_realisations,
+                              "runs": len(recorder.runs)},
               "confidence": spec.confidence, "realisations": spec.realisations,
               "criteria": {k: (list(v) if isinstance(v, tuple) else v) for k, v in spec.criteria.items()},
               "gap_limits": list(spec_gap_limits(spec.criteria, study.runs[0].cfg)),

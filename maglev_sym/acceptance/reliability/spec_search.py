@@ -79,7 +79,8 @@ def run_spec_tolerance(spec, out_dir, engine, log=print, settings=None) -> dict:
     run_search(problem, out_dir, engine, log)
     report = json_safe({"spec": spec.name, "rule": "the reliability engine's verdict (acceptance/reliability/verdict.py)",
                         "reliability": {"method": reliability.method, "targets": reliability.targets,
-                                        "budget": reliability.budget, "seed": reliability.seed},
+                                        "budget": reliability.budget, "seed": reliability.seed,
+                                        "roughness_realisations": reliability.roughness_realisations},
                         "rtol": s.rtol, "range": [s.vmin, s.vmax],
                         "rows": [row_json(r, spec) for r in problem.rows]})
     write_report(report, out_dir)
