@@ -21,10 +21,10 @@ estimator of the mean of a two-stage sample whose first-stage sampling fraction 
 (Cochran, Sampling Techniques, 3rd ed. 1977, ch. 10: the realisations are the primary units, the
 estimator's runs the second stage): the scatter of the p_r holds the between-realisation spread
 Var_n(P(fail | n)) and each estimate's own variance, so it carries both. The floor sum_r v_r / R^2,
-the variance of P^ given the realisations drawn, is less than V's expectation: it guards a few
-estimates that agree by chance (a conservative V). The interval is that of a lognormal estimator of
-V's coefficient of variation (as subset.py's), Student's t with R - 1 degrees of freedom because s^2
-is estimated from R values: P(fail | n) is skewed over n (a normal roughness shifts a rare event's
+the variance of P^ given the realisations drawn (in expectation below s^2 / R), guards against a few
+estimates that agree by chance (a conservative V). The interval is that of a lognormal estimator
+with coefficient of variation sqrt(V) / P^ (as subset.py's), with Student's t of R - 1 degrees of
+freedom because s^2 is estimated from R values: P(fail | n) is skewed over n (a normal roughness shifts a rare event's
 reliability index, so the few realisations that lower it the most decide the mean), which a
 symmetric interval misses on its high side. Its coverage, against a direct simulation of the two-level
 model (tests/test_reliability_average.py), is about 95 % where the between-realisation spread is
