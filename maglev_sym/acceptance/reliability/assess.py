@@ -181,15 +181,16 @@ def assess(spec, settings, plan, out_dir, engine, log=print) -> dict:
                     for c in crit if not c.failure and c.name in ls.worst}
         geometry = _geometry(inputs, entries, ls, [c.name for c in crit if c.kind == "safety"])
         label = g.case.label if g.scenario is None else f"{g.case.label} [{g.scenario_label}]"
+        rough = roughness_realisations(inputs, settings)
         groups.append({"case": label, "scenario": g.scenario_label, "speed_kmh": g.speed, "inputs": inputs.n_inputs,
-                       "roughness_realisation": getattr(inputs, "roughness_realisation", None),
-                       "roughness_realisations": roughness_realisations(inputs, settings),
+                       "roughness_realisation": None if rough is None else rough[0], "roughness_realisations": rough,
                        "input_names": [inputs.names(i) for i in range(inputs.n_inputs)],
                        "length_km": inputs.length_km, "span": inputs.span, "runs": len(ls.run_ids),
                        "criteria": entries, "headroom": headroom, "geometry": geometry})
     verdict = decide(groups)
     return {"spec": spec.name, "method": settings.method, "targets": settings.targets, "budget": settings.budget,
-            "seed": settings.seed, "roughness_realisations": settings.roughness_realisations, "groups": groups, "passed": verdict["passed"], "deciding": verdict["deciding"]}
+            "seed": settings.seed, "roughness_realisations": settings.roughness_realisations, "groups": groups,
+            "passed": verdict["passed"], "deciding": verdict["deciding"]}
 
 
 def _geometry(inputs, entries, ls, safety) -> dict:
