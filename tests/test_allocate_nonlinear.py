@@ -3,7 +3,9 @@ small case: paper case 1 on the as-built paper spec, bogie model, 1.5 s runs (on
 per-joint extremes of 20 runs per evaluation, 2 workers, target 1e-4. The allocation is judged by the engine's
 own evaluation (allocation.json against DIR/evaluations/*/reliability.json, which assess.py wrote);
 a second call resumes from DIR/runs without computing a run; and ``maglev-sym reliability`` on the
-allocated_spec.toml with another seed (other runs) confirms every safety bound below its target."""
+allocated_spec.toml with another seed (other runs) confirms every safety bound below its target.
+Its speed bands carry the design speed's scale (``speed_bands = "surrogate"``: 1.5 s runs pass no
+joint at the slower band speeds; test_allocation_speed_bands.py runs the bands)."""
 import json
 from pathlib import Path
 
@@ -16,7 +18,7 @@ TARGET = 1e-4        # per km-passage: what 20 runs over one joint can show (the
 SPEC = ('name = "small"\n' + CASE1_SHORT + '[realisations]\ncount = 1\n'
         '[scenarios]\nthermal = ["none"]\n[criteria]\nlateral_offset = 0.010\n'
         '[reliability]\nmethod = "extremes"\nbudget = 20\nblock = 10\nseed = 1\nextremes = {block = 1}\n'
-        '[allocation]\ntarget_safety = 1e-4\nmax_iterations = 2\nmargin = 2.0\n'
+        '[allocation]\ntarget_safety = 1e-4\nmax_iterations = 2\nmargin = 2.0\nspeed_bands = "surrogate"\n'
         + paper_asbuilt_tables())
 
 

@@ -2,8 +2,9 @@
 [--scheduler ADDRESS]`` (docs/allocation.md §7): DIR/allocated_spec.toml, survey_limits_by_speed.toml,
 allocation.md, .json, .png; exit 0 a passing spec found, 1 none (within the bounds, or within the
 nonlinear iterations), 2 bad input (cli/__init__.py). ``nonlinear`` (the default) decides with the
-reliability engine on the Engine, resumable through DIR/runs (allocation/correct.py); ``surrogate``
-answers with the linear-model surrogate alone, in process."""
+reliability engine on the Engine, resumable through DIR/runs (allocation/correct.py), and runs the
+speed bands' speeds too unless [allocation] speed_bands = "surrogate" (allocation/engine_bands.py);
+``surrogate`` answers with the linear-model surrogate alone, in process."""
 from __future__ import annotations
 
 import sys
@@ -35,7 +36,7 @@ def add_parsers(sub) -> None:
 def run(args) -> int:
     from ..acceptance.allocation import linear_surrogate
     from ..acceptance.allocation.calibrated import Calibrated
-    from ..acceptance.allocation.settings import load_problem, loop_settings
+    from ..acceptance.allocation.settings import band_settings, load_problem, loop_settings
     from ..batch.preflight import check_study_command
     log = logger(args, lambda m: print(m, file=sys.stderr, flush=True))
     t0 = time.perf_counter()
@@ -46,23 +47,35 @@ def run(args) -> int:
         return Calibrated(s, LABEL) if nonlinear else s
     problem, spec, doc, cases = load_problem(args.spec, reliability_for, args.cost)
     iterations, margin, trust = loop_settings(doc)
+    bands_by, band_budget = band_settings(doc)
     inputs = [(Path(args.spec), "the spec file")] + [(c.base, "a base config") for c in cases]
     out = check_study_command(args.output, inputs, FILES, args.workers, args.scheduler, args.connect_timeout,
                               Path(args.spec).stem)
     if not nonlinear:
         return _finish(args, problem, spec, doc, out, None, {"engine": "surrogate"}, log, t0)
     from ..acceptance.allocation.correct import surrogate_then_correct
+    from ..acceptance.allocation.engine_bands import engine_speeds, evaluate_bands, warning
     from ..acceptance.allocation.nonlinear import NonlinearEngine
 
     def work(engine):
         ne = NonlinearEngine(doc, spec, Path(args.spec).resolve().parent, out, engine, max(problem.targets.values()),
                              log)
-        ne.prepare(problem.start)           # the reliability spec checked before a run
+        loop_budget = ne.prepare(problem.start)[2].budget       # the reliability spec checked before a run
+        budget = band_budget or loop_budget
+        bands = engine_speeds(problem) if bands_by == "engine" else []
+        for v in bands:
+            ne.prepare(problem.start, v, budget)
         res, history = surrogate_then_correct(problem, ne, iterations, margin, trust, log)
         info = {"engine": "nonlinear", "decided_by": "nonlinear reliability engine" if res.status == 0 else None,
                 "iterations": history, "max_iterations": iterations, "margin": margin, "trust": trust,
                 "runs_computed": ne.runs_computed, "runs": sum(h["runs"] for h in history),
-                "settings": {k: ne.evaluations[-1][k] for k in ("method", "budget", "seed")} if history else None}
+                "settings": {k: ne.evaluations[-1][k] for k in ("method", "budget", "seed")} if history else None,
+                "speed_bands_by": bands_by, "speed_band_budget": budget}
+        if bands:
+            info["speed_band_engine"] = evaluate_bands(problem, ne, res.values, budget, margin, log)
+            warn = warning(info["speed_band_engine"], margin)
+            if warn:
+                print(warn, flush=True)
         return _finish(args, problem, spec, doc, out, res, info, log, t0)
     return on_engine(args, "allocate", out, work)
 

@@ -12,6 +12,7 @@ every speed together, with their budget, trade-offs and speed bands (docs/alloca
   calibrated.py        the surrogate corrected to the nonlinear engine (spread scale, secant term)
   nonlinear.py         the nonlinear reliability engine's P_upper of one set of tolerances
   correct.py           surrogate then correct: the allocation the nonlinear engine decides
+  engine_bands.py      the nonlinear engine at the speed bands' speeds, recalibrating the surrogate there
   settings.py          a spec's [allocation] table and [[cases]] -> Problem
   result.py            one allocation's results as a JSON-able dict
   spec_file.py         allocated_spec.toml (the as-built spec format, survey limits scaled)

@@ -27,7 +27,7 @@ corrected surrogate is still the engine there.
 s is bisected in log on [SCALES]; an engine answer beyond what the surrogate reaches there takes the
 end. A criterion that both answer is far below its target (below RELEVANT x target) keeps its scale:
 there neither number says anything about where the criterion would bind. A speed the engine did
-not run (the speed bands) takes the scale of the nearest speed it ran.
+not run takes the scale of the nearest speed it ran (the speed bands, unless engine_bands.py ran them).
 """
 from __future__ import annotations
 
@@ -59,11 +59,15 @@ class Calibrated:
         self.surrogate, self.criteria, self.label = surrogate, tuple(surrogate.criteria), label
         self.corrections = {}          # (criterion, speed) -> Correction
 
-    def correction(self, criterion: str, speed_kmh: float) -> Correction:
+    def source(self, criterion: str, speed_kmh: float) -> float | None:
+        """The speed whose correction ``criterion`` takes at ``speed_kmh`` (the nearest the engine
+        ran; None: uncorrected)."""
         ran = [v for c, v in self.corrections if c == criterion]
-        if not ran:
-            return Correction()
-        return self.corrections[criterion, min(ran, key=lambda s: (abs(s - speed_kmh), -s))]
+        return min(ran, key=lambda s: (abs(s - speed_kmh), -s)) if ran else None
+
+    def correction(self, criterion: str, speed_kmh: float) -> Correction:
+        at = self.source(criterion, speed_kmh)
+        return Correction() if at is None else self.corrections[criterion, at]
 
     def scale(self, criterion: str, speed_kmh: float) -> float:
         return self.correction(criterion, speed_kmh).scale

@@ -45,7 +45,7 @@ from .problem import Problem
 AIM = 1.1
 
 
-def _failing(p_nl: dict, targets: dict, default: float, margin: float) -> list:
+def failing(p_nl: dict, targets: dict, default: float, margin: float) -> list:
     return [(c, v, p) for v, per in p_nl.items() for c, p in per.items()
             if not below_target((None, p), targets.get(c, default) / margin)]
 
@@ -93,7 +93,7 @@ def surrogate_then_correct(problem: Problem, engine, max_iterations: int, margin
             f"(trust factor {tau:.3g}; {len(held)} tolerance(s) held by it); evaluating it with the nonlinear engine{eta}")
         t0 = time.perf_counter()
         p_nl = engine.evaluate(res.values)
-        fails = _failing(p_nl, problem.targets, target, margin)
+        fails = failing(p_nl, problem.targets, target, margin)
         factors = cal.update(res.values, p_nl, problem.targets)
         worst = violation(p_nl, problem.targets, target, margin)
         merit = (1, worst) if fails else (0, res.cost)
@@ -127,4 +127,4 @@ def surrogate_then_correct(problem: Problem, engine, max_iterations: int, margin
                       f"{h['iteration']}: {why}", evaluations), history
 
 
-__all__ = ["surrogate_then_correct"]
+__all__ = ["failing", "surrogate_then_correct"]

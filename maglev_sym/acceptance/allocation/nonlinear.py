@@ -36,19 +36,33 @@ class CountingEngine:
         return results
 
 
-def spec_document(doc: dict, spec, values: dict, src_dir: Path, out_dir: Path, target: float) -> dict:
+def spec_document(doc: dict, spec, values: dict, src_dir: Path, out_dir: Path, target: float,
+                  speed: float | None = None, budget: int | None = None) -> dict:
     """The reliability spec of the tolerances ``values``: the starting document with them written in,
     without [allocation] (the spec format has no such table), its [reliability] target the
-    allocation's."""
+    allocation's. With ``speed``, every case runs at that speed alone (a speed band's), with
+    ``budget`` runs per group: the case's own run config at another speed, as ``maglev-sym
+    reliability`` would run it there."""
     from .spec_file import allocated_document
     out = allocated_document(doc, spec, values, src_dir, out_dir, [])
     out.pop("allocation", None)
-    out.setdefault("reliability", {})["target_safety"] = float(target)
+    rel = out.setdefault("reliability", {})
+    rel["target_safety"] = float(target)
+    if speed is not None:
+        for case in out["cases"]:
+            case["speeds_kmh"] = [float(speed)]
+    if budget is not None:
+        rel["budget"] = int(budget)
     return out
 
 
 def digest(values: dict) -> str:
     return hashlib.sha256(json.dumps({n: f"{x:.12e}" for n, x in sorted(values.items())}).encode()).hexdigest()[:16]
+
+
+def folder_name(values: dict, speed: float | None, budget: int | None) -> str:
+    """DIR/evaluations/<this>: the tolerances' digest, and a speed band's speed and budget after it."""
+    return digest(values) if speed is None else f"{digest(values)}-{speed:g}kmh-{budget}runs"
 
 
 class NonlinearEngine:
@@ -63,21 +77,22 @@ class NonlinearEngine:
     def runs_computed(self) -> int:
         return self.engine.computed
 
-    def prepare(self, values: dict) -> tuple:
-        """(folder, spec, settings, plan) of the reliability spec of ``values``, validated (a ConfigError
-        names the field) before any run."""
+    def prepare(self, values: dict, speed: float | None = None, budget: int | None = None) -> tuple:
+        """(folder, spec, settings, plan) of the reliability spec of ``values`` (at ``speed`` with
+        ``budget``: spec_document), validated (a ConfigError names the field) before any run."""
         from ..draw import GUIDEWAYS
         from ..reliability.assess import load, make_plan
-        d = self.out / EVALUATIONS / digest(values)
+        d = self.out / EVALUATIONS / folder_name(values, speed, budget)
         write_text(d / "spec.toml", tomli_w.dumps(spec_document(self.doc, self.spec, values, self.src_dir, d,
-                                                                self.target)))
+                                                                self.target, speed, budget)))
         spec, settings = load(d / "spec.toml")
         return d, spec, settings, make_plan(spec, settings, self.out / GUIDEWAYS)
 
-    def evaluate(self, values: dict) -> dict:
+    def evaluate(self, values: dict, speed: float | None = None, budget: int | None = None) -> dict:
+        """{speed: {criterion: P_upper}} at the case's speeds, or at ``speed`` alone with ``budget``."""
         from ..reliability.assess import assess
         t0, before = time.perf_counter(), self.engine.computed
-        d, spec, settings, plan = self.prepare(values)
+        d, spec, settings, plan = self.prepare(values, speed, budget)
         report = assess(spec, settings, plan, self.out, self.engine, log=self.log)
         write_json(d / "reliability.json", report, default=float)
         p = {}

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import math
 
+from . import engine_bands
+
 
 def _mm(x) -> str:
     return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{1e3 * x:.3g}"
@@ -55,7 +57,7 @@ def markdown(r: dict, spec_name: str) -> str:
          f"Cost (placeholder model, docs/allocation.md §2): start {r['cost']['start']:.4g}, allocated "
          f"{r['cost']['allocated']:.4g}; the cheapest uniformly scaled copy of the start that passes "
          f"(factor {r['uniform']['factor']:.3g}) costs {r['uniform']['cost']:.4g}.", "",
-         *_engine(r),
+         *_engine(r), *engine_bands.markdown(r),
          "## Tolerances [mm]", "",
          "| tolerance | start | allocated | bounds | cost exponent | weight |",
          "|---|---|---|---|---|---|"]

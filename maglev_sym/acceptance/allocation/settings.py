@@ -16,12 +16,15 @@ With the nonlinear engine (correct.py) the spec is also a reliability spec ([rea
     max_iterations = 4         # nonlinear evaluations before giving up (exit status 1)
     margin = 1.0               # the engine's P_upper must be below target / margin
     trust = 2.0                # per evaluation, each tolerance moves by at most this factor
+    speed_bands = "engine"     # the speed bands' scales: the engine at each band speed (engine_bands.py),
+                               #   or "surrogate": the case's speed's scale carried down to them
+    speed_band_budget = 40     # runs per group at each band speed; default the [reliability] budget
 """
 from __future__ import annotations
 
 from pathlib import Path
 
-from ...validation import ConfigError, check_real, integer, table
+from ...validation import ConfigError, check_real, choice, integer, table
 from .cost import cost_from_dict, known, leaves, load_cost
 from .problem import Problem
 from .tolerances import DEFAULT_BOUNDS, tolerance_vector
@@ -30,7 +33,8 @@ TARGET_SAFETY = 1e-6
 MAX_ITERATIONS = 4
 TRUST = 2.0
 KEYS = {"target_safety": False, "bounds": False, "cost": False, "max_iterations": False, "margin": False,
-        "trust": False}
+        "trust": False, "speed_bands": False, "speed_band_budget": False}
+BAND_MODES = ("engine", "surrogate")
 
 
 def bounds_from_dict(d: dict | None, start: dict, path: str = "allocation.bounds") -> dict:
@@ -81,4 +85,13 @@ def loop_settings(doc: dict) -> tuple:
             check_real(al.get("trust", TRUST), "allocation.trust", 1.0, 1e3, lo_open=True))
 
 
-__all__ = ["TARGET_SAFETY", "bounds_from_dict", "load_problem", "loop_settings"]
+def band_settings(doc: dict) -> tuple:
+    """(speed_bands, speed_band_budget or None: the [reliability] budget) of the spec document's
+    [allocation] table (module docstring; the budget's range is reliability.budget's)."""
+    al = doc.get("allocation", {})
+    budget = al.get("speed_band_budget")
+    return (choice(al.get("speed_bands", BAND_MODES[0]), "allocation.speed_bands", BAND_MODES),
+            None if budget is None else integer(budget, "allocation.speed_band_budget", 10, 10_000_000))
+
+
+__all__ = ["TARGET_SAFETY", "band_settings", "bounds_from_dict", "load_problem", "loop_settings"]
