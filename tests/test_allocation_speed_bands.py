@@ -20,8 +20,11 @@ from maglev_sym.acceptance.allocation.calibrated import Calibrated
 from maglev_sym.acceptance.allocation.curves import speed_bands
 from maglev_sym.acceptance.allocation.engine_bands import markdown, warning
 from maglev_sym.acceptance.allocation.gaussian import GaussianResponse, LinearGaussian
+from maglev_sym.acceptance.allocation.nonlinear import NonlinearEngine
 from maglev_sym.acceptance.allocation.settings import load_problem
+from maglev_sym.acceptance.allocation.tolerances import tolerance_vector
 from maglev_sym.cli import main
+from maglev_sym.guideway.asbuilt.schema import asbuilt_from_dict
 
 REPO = Path(__file__).resolve().parents[1]
 DESIGN, BANDS, BUDGET = 30.0, [6.0, 12.0, 18.0, 24.0], 20
@@ -179,7 +182,27 @@ def test_a_failing_band_is_said_loudly():
               "budget": 40}]
     w = warning(bands, 2.0)
     assert "FAILS" in w and "16 km/h (contact: 3e-06)" in w and "holds only above 16 km/h" in w
-    md = "\n".join(markdown({"speed_band_engine": bands, "margin": 2.0}))
+    md = "\n".join(markdown({"speed_band_engine": bands, "margin": 2.0,
+                              "survey_bands": [{"speeds_kmh": [0.0, 16.0], "factor": 0.8}]}))
     assert "**FAILS**" in md and "holds only above 16 km/h" in md and "contact 0.9 (uncorrected)" in md
-    assert "| 16 | 3e-06 (1e-09) |" in md
+    assert "| 16 | 3e-06 (1e-09) | **FAILS** |" in md and "| 0.8 |" in md
     assert warning(bands[1:], 2.0) is None
+
+
+def test_the_band_speed_and_budget_reach_the_reliability_spec(tmp_path):
+    """A band's reliability spec, as ``maglev-sym reliability`` loads it: every case at the band
+    speed alone, speed_band_budget runs per group; its folder is named by both (a changed budget is
+    another evaluation, not the old one's reliability.json)."""
+    path = spec_beside_case1(tmp_path, spec("engine", "speed_band_budget = 30\n"))
+    doc = tomllib.loads(path.read_text())
+    asb = asbuilt_from_dict(doc["asbuilt"], "asbuilt", tmp_path)
+    ne = NonlinearEngine(doc, asb, tmp_path, tmp_path / "out", None, 1e-4)
+    values = tolerance_vector(asb)
+    folders = set()
+    for v, budget in ((12.0, 30), (12.0, 40), (18.0, 30)):
+        d, _, settings, plan = ne.prepare(values, v, budget)
+        assert settings.budget == budget and [g.speed for g, _, _ in plan] == [v]
+        folders.add(d.name)
+    d, _, settings, plan = ne.prepare(values)
+    assert settings.budget == BUDGET and [g.speed for g, _, _ in plan] == [DESIGN]
+    assert len(folders | {d.name}) == 4

@@ -106,13 +106,17 @@ def markdown(r: dict) -> list:
     if warn:
         L += [f"**{warn.removeprefix('allocate: ')}**", ""]
     names = list(bands[0]["p_upper"])
-    L += ["| speed [km/h] | " + " | ".join(f"{c} P_upper (carried down)" for c in names) + " | result | scales "
-          "(calibrated at km/h) | runs (computed) |", "|---" * (len(names) + 4) + "|"]
+    factor = {b["speeds_kmh"][1]: b["factor"] for b in r.get("survey_bands", [])}
+    L += ["| speed [km/h] | " + " | ".join(f"{c} P_upper (carried down)" for c in names) + " | result | survey "
+          "factor of the band up to it | scales (calibrated at km/h) | runs (computed) |",
+          "|---" * (len(names) + 5) + "|"]
     for b in bands:
         s = ", ".join(f"{c} {k['scale']:.3g} ({_at(k['calibrated_at_kmh'])})" for c, k in b["scales"].items())
+        f = factor.get(b["speed_kmh"])
         L.append(f"| {b['speed_kmh']:g} | " + " | ".join(f"{b['p_upper'][c]:.3g} ({b['p_carried_down'][c]:.3g})"
                                                          for c in names)
-                 + f" | {'passes' if b['passed'] else '**FAILS**'} | {s} | {b['runs']} ({b['runs_computed']}) |")
+                 + f" | {'passes' if b['passed'] else '**FAILS**'} | {'n/a' if f is None else f'{f:.3g}'} | {s} "
+                   f"| {b['runs']} ({b['runs_computed']}) |")
     return L + [""]
 
 
