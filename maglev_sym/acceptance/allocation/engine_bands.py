@@ -10,9 +10,9 @@ The engine's P_upper there recalibrates the surrogate at that speed (Calibrated.
 own calibration), so the bands' allowables and survey factors (curves.py, speed_survey.py) use the
 scale the engine sets at their speeds.
 
-A run at a fraction f of the design speed covers the same route in 1/f of the time: a band costs
-1/f of a design-speed evaluation of the same budget: the four bands below the design speed
-together about 10.4 (1/0.2 + 1/0.4 + 1/0.6 + 1/0.8).
+A run at a fraction f of the design speed covers the same route in 1/f of the simulated time, so a
+band costs up to 1/f of a design-speed evaluation of the same budget; the four bands below the
+design speed together up to about 10.4 (1/0.2 + 1/0.4 + 1/0.6 + 1/0.8).
 """
 from __future__ import annotations
 
