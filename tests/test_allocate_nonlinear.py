@@ -38,7 +38,7 @@ def test_the_engine_decides_and_its_evaluation_is_what_is_reported(allocated):
     last = chosen[0]
     rel = json.loads((Path(last["spec"]).parent / "reliability.json").read_text())
     safety = {n: e for n, e in rel["groups"][0]["criteria"].items() if e["kind"] == "safety"}
-    assert set(safety) == {"contact", "lateral_clearance"}
+    assert set(safety) == {"contact", "let_go", "lateral_clearance"}
     for name, e in safety.items():
         assert last["p_upper"]["30.0"][name] == pytest.approx(e["ci95"][1]) and e["ci95"][1] <= TARGET / 2
         assert e["target"] == TARGET            # the allocation's target reached the engine

@@ -51,7 +51,9 @@ def test_monte_carlo_report_and_resume(spec_dir, tmp_path, capsys):
     rep = json.loads((out / "reliability.json").read_text())
     g = rep["groups"][0]
     assert (g["case"], g["speed_kmh"], g["inputs"]) == ("c1", 30.0, 3)
-    assert set(g["criteria"]) == {"contact", "lateral_clearance"} and set(g["headroom"]) == {"coil_voltage"}
+    assert set(g["criteria"]) == {"contact", "let_go", "lateral_clearance"} and set(g["headroom"]) == {"coil_voltage"}
+    c, lg = g["criteria"]["contact"], g["criteria"]["let_go"]      # the touch: at most their sum
+    assert g["touch"]["upper_at_most"] == pytest.approx(min(1.0, c["ci95"][1] + lg["ci95"][1]))
     for name, e in g["criteria"].items():
         k = e["extra"]["failures"]
         ref = binomtest(k, 10).proportion_ci(confidence_level=0.95, method="exact")

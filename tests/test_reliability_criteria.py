@@ -15,7 +15,8 @@ G = 9.81
 
 def cfg(model="car"):
     return types.SimpleNamespace(magnet=types.SimpleNamespace(c0=0.008),
-                                 stop=types.SimpleNamespace(skid_clearance=0.002, lateral_limit=0.010),
+                                 stop=types.SimpleNamespace(skid_clearance=0.002, lateral_limit=0.010,
+                                                            max_gap_for=lambda c0: 2.5 * c0),
                                  run=types.SimpleNamespace(model=model),
                                  vehicle=types.SimpleNamespace(car_box=(13.5, 2.85, 3.5)))
 
@@ -24,6 +25,7 @@ def record(alpha=0.0):
     t = np.linspace(0.0, 1.0, 101)
     gap = np.full((t.size, 2), 0.008)
     gap[50, 1] = 0.005                      # worst vertical gap 5 mm at t = 0.5 on magnet 2
+    gap[60, 0] = 0.011                      # widest 11 mm at t = 0.6 on magnet 1
     lat = np.zeros((t.size, 2))
     lat[20, 0] = -0.004                     # worst lateral offset 4 mm
     station = np.stack([10 * t, 10 * t + 1.0], axis=1)
@@ -43,11 +45,12 @@ def test_margins_by_hand():
     crit = criteria_from_table({"levitation_margin": {"threshold": 0.2, "current_limit": 60.0},
                                 "coil_current": 50.0, "ride_vertical": 1.0}, cfg())
     m = run_margins(record(), crit, ok=True)
-    assert {c.name: c.kind for c in crit} == {"contact": "safety", "lateral_clearance": "safety",
+    assert {c.name: c.kind for c in crit} == {"contact": "safety", "let_go": "safety", "lateral_clearance": "safety",
                                              "coil_voltage": "headroom", "ride_lateral": "service",
                                              "levitation_margin": "service", "coil_current": "headroom",
                                              "ride_vertical": "service"}
     assert m["contact"] == pytest.approx(((0.005 - 0.002) / (0.008 - 0.002), 6.0))     # magnet 2 at t 0.5
+    assert m["let_go"] == pytest.approx(((0.020 - 0.011) / (0.020 - 0.008), 6.0))    # magnet 1 at t 0.6
     assert m["lateral_clearance"] == pytest.approx((1 - 0.004 / 0.010, 2.0))
     assert m["levitation_margin"][0] == pytest.approx((60 / 40) ** 2 - 1 - 0.2)
     assert m["coil_voltage"][0] == pytest.approx(1 - 250 / 500)
@@ -74,7 +77,9 @@ def test_configured_threshold_reaches_margin_and_failed_run():
                                          ({"levitation_margin": {"threshold": 0.1}},
                                           "reliability.criteria.levitation_margin.current_limit"),
                                          ({"sperling": 2.5}, "reliability.criteria.sperling"),
-                                         ({"lateral_clearance": -1.0}, "reliability.criteria.lateral_clearance.threshold")])
+                                         ({"lateral_clearance": -1.0}, "reliability.criteria.lateral_clearance.threshold"),
+                                         ({"let_go": 0.008}, "reliability.criteria.let_go.threshold"),
+                                         ({"let_go": 0.2}, "reliability.criteria.let_go.threshold")])
 def test_bad_criteria_name_the_field(table, field):
     with pytest.raises(ConfigError) as e:
         criteria_from_table(table, cfg())
@@ -87,7 +92,7 @@ def test_ride_needs_the_car():
         criteria_from_table({"ride_lateral": 1.5}, cfg("bogie"))
 
 
-@pytest.mark.parametrize("name,table", [("contact", {}), ("lateral_clearance", {}), ("coil_voltage", {}),
+@pytest.mark.parametrize("name,table", [("contact", {}), ("let_go", {}), ("lateral_clearance", {}), ("coil_voltage", {}),
                                         ("levitation_margin", {"levitation_margin": {"threshold": 0.2,
                                                                                      "current_limit": 60.0}})])
 def test_threshold_at_moves_the_limit_to_the_margin(name, table):

@@ -149,11 +149,11 @@ def test_a_stopped_run_fails_the_window_it_stopped_in():
     from maglev_sym.acceptance.reliability.extremes import window_minima
     station = np.arange(0.0, 61.0, 1.0)
     joints = np.array([0.0, 25.0, 50.0, 75.0])
-    out = window_minima(np.full(station.size, 0.5), station, joints, 25.0, stopped=True)
+    out = window_minima(np.full(station.size, 0.5), station, joints, 25.0, stop="fails")
     assert out[:2] == pytest.approx([0.5, 0.5]) and out[2] == -np.inf and np.isnan(out[3])
     margin = np.full(station.size, 0.5)
     margin[-1] = -0.2
-    assert window_minima(margin, station, joints, 25.0, stopped=True)[2] == pytest.approx(-0.2)
+    assert window_minima(margin, station, joints, 25.0, stop="fails")[2] == pytest.approx(-0.2)
 
 
 def test_stopped_blocks_count_as_failures_beside_the_tail():

@@ -54,8 +54,8 @@ def evaluated(inputs, engine, tmp_path_factory):
 def test_margins_of_runs_and_their_cache(inputs, evaluated):
     m, _ = inputs
     ls, U, M, runs = evaluated
-    assert ls.criteria == ["contact", "lateral_clearance", "coil_voltage"] and M.shape == (2, 3)
-    assert np.all(M > 0) and M[1, 0] < M[0, 0] - 0.05 and M[1, 2] < M[0, 2]
+    assert ls.criteria == ["contact", "let_go", "lateral_clearance", "coil_voltage"] and M.shape == (2, 4)
+    assert np.all(M > 0) and M[1, 0] < M[0, 0] - 0.05 and M[1, 3] < M[0, 3]
     assert ls.worst["contact"][1] == pytest.approx(25.0, abs=3.0)      # the step's station
     files = sorted(p.name for p in runs.glob("*.h5"))
     assert len(files) == 2
@@ -83,7 +83,8 @@ def test_linear_surrogate_against_the_nonlinear_runs(inputs, evaluated):
     assert peak_nl > 5e-4 and peak_lin == pytest.approx(peak_nl, rel=0.15)
     sur0 = LinearSurrogate(m, ls.crit, recs[0])
     S = sur0.evaluate_block(U)
-    assert S[0, 0] == pytest.approx(M[0, 0], abs=2e-3) and S[0, 1] == pytest.approx(M[0, 1], abs=2e-3)
+    assert S[0, 0] == pytest.approx(M[0, 0], abs=2e-3) and S[0, 2] == pytest.approx(M[0, 2], abs=2e-3)
+    assert S[0, 1] == pytest.approx(M[0, 1], abs=2e-3)                  # let_go, the gap's other side
     assert S[0, 0] - S[1, 0] == pytest.approx(M[0, 0] - M[1, 0], rel=0.2)
     # the worst case inside the tolerances bounds every u, e.g. the box's corners (|u| = 8); with the
     # spec's normal kink (unbounded) there is none
@@ -91,7 +92,8 @@ def test_linear_surrogate_against_the_nonlinear_runs(inputs, evaluated):
     sur0.model = copy.copy(m)
     sur0.model.levels = dict(m.levels, kink_lateral=("uniform", 0.001, None))
     corners = np.sign(np.random.default_rng(1).standard_normal((16, m.n_inputs))) * 8.0
-    for j, name in enumerate(["contact", "lateral_clearance"]):
+    for name in ["contact", "let_go", "lateral_clearance"]:
+        j = ls.criteria.index(name)
         worst = sur0.worst_case(name)
         assert worst <= sur0.evaluate_block(corners)[:, j].min() + 1e-9 < 1.0
 

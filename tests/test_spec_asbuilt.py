@@ -215,6 +215,6 @@ def test_tolerance_command_on_an_asbuilt_spec(base_dir, tmp_path, capsys):
     assert row["parameter"] == "asbuilt.joints.step" and row["specified"] == 0.001
     # 10 runs over 12.5 m cannot show 1e-6 per km (the engine's rule): factor 1 fails, the search shrinks
     assert [(e["factor"], e["passed"]) for e in row["evaluations"]] == [(0.5, False), (1.0, False)]
-    assert row["binding"] in ("contact", "lateral_clearance") and row["outcome"] == "fails (search stopped)"
+    assert row["binding"] in ("contact", "let_go", "lateral_clearance") and row["outcome"] == "fails (search stopped)"
     assert "| c1, day | 30 | asbuilt.joints.step | 1 mm |" in (out / "tolerance.md").read_text()
     assert (out / "tolerance.csv").read_text().splitlines()[1].startswith("c1,day,30.0,asbuilt.joints.step,m,0.001")

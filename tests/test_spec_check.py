@@ -90,11 +90,11 @@ def test_zero_tolerances_pass_every_realisation_but_not_the_engines_rule(zero):
     g = report["groups"][0]
     assert report["passed"] is False and g["reliability"]["passed"] is False
     length = 30.0 / 3.6 * 2.6 / 1000.0
-    for name in ("contact", "lateral_clearance"):
+    for name in ("contact", "let_go", "lateral_clearance"):
         e = g["reliability"]["criteria"][name]
         assert (e["runs"], e["method"], e["p_per_km"], e["below_target"]) == (10, "monte-carlo", 0.0, False)
         assert e["ci95"][1] == pytest.approx(mc_upper_per_km(10, length), rel=1e-9) and e["target"] == 1e-6
-    assert report["deciding"]["criterion"] in ("contact", "lateral_clearance")
+    assert report["deciding"]["criterion"] in ("contact", "let_go", "lateral_clearance")
     assert "**failed**" in (out / "check.md").read_text()
     assert set(g["criteria"]) == {"lateral_offset", "vertical_gap", "coil_voltage", "sperling_vertical", "all"}
     for k, r in g["criteria"].items():
@@ -155,7 +155,7 @@ def test_the_engine_decides_and_names_the_criterion_and_joint(base_dir, tmp_path
         g = rep["groups"][0]
         assert g["criteria"]["all"]["passes"] == 2                 # every realisation passes either way
         crit = g["reliability"]["criteria"]
-        assert set(crit) == {"contact", "lateral_clearance"} and set(g["reliability"]["headroom"]) == {"coil_voltage"}
+        assert set(crit) == {"contact", "let_go", "lateral_clearance"} and set(g["reliability"]["headroom"]) == {"coil_voltage"}
         for e in crit.values():
             assert e["ci95"][1] == pytest.approx(bound, rel=1e-9) and e["target"] == target
             assert e["below_target"] is (target == 0.99)

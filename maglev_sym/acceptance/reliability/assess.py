@@ -151,10 +151,22 @@ def assess(spec, settings, plan, out_dir, engine, log=print) -> dict:
                        "roughness_realisation": getattr(inputs, "roughness_realisation", None),
                        "input_names": [inputs.names(i) for i in range(inputs.n_inputs)],
                        "length_km": inputs.length_km, "span": inputs.span, "runs": len(ls.run_ids),
-                       "criteria": entries, "headroom": headroom, "geometry": geometry})
+                       "criteria": entries, "touch": _touch(entries), "headroom": headroom, "geometry": geometry})
     verdict = decide(groups)
     return {"spec": spec.name, "method": settings.method, "targets": settings.targets, "budget": settings.budget,
             "seed": settings.seed, "groups": groups, "passed": verdict["passed"], "deciding": verdict["deciding"]}
+
+
+def _touch(entries) -> dict | None:
+    """The chance of the skids touching the guideway either way, from the two gap criteria: a gap
+    closing (contact) and a magnet letting go first (let_go) exclude each other in a window
+    (stopped_runs.py), so P(touch) per km is at most P_c + P_l, its upper end at most the sum of the
+    two 95 % upper ends (a joint level of at least 90 %, Bonferroni). None without both."""
+    if not {"contact", "let_go"} <= set(entries):
+        return None
+    c, g = entries["contact"], entries["let_go"]
+    return {"p_per_km_at_most": min(1.0, c["p_per_km"] + g["p_per_km"]),
+            "upper_at_most": min(1.0, c["ci95"][1] + g["ci95"][1]), "of": ["contact", "let_go"]}
 
 
 def _geometry(inputs, entries, ls, safety) -> dict:

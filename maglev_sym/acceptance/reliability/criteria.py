@@ -6,6 +6,7 @@ criterion when it is <= 0. Every margin is 1 at a perfect state (or the fraction
 so the estimators see one sign convention:
 
   contact              safety    (min c - c_skid) / (c0 - c_skid)       c vertical gap of each magnet
+  let_go               safety    (g_max - max c) / (g_max - c0)         g_max the force model's range
   lateral_clearance    safety    1 - max |d| / d_lim                    d lateral offset of each magnet
   levitation_margin    service   min (i_lim / i)^2 - 1 - r              force the magnet can still add
                                                                         at its current limit, per unit of
@@ -18,9 +19,9 @@ so the estimators see one sign convention:
 
 Seats: a point r (body frame) of the car body reads f_r = f_ref + alpha x r + w x (w x r), w the
 body-frame angular velocity, alpha its time derivative (the body-frame derivative of a body-frame
-vector differs from the inertial one by w x w = 0). A run that stopped early (skid, lateral stop,
-solver) fails every criterion its data do not already violate (margin -inf): the estimators count it
-as a failure.
+vector differs from the inertial one by w x w = 0). A run that stopped early is charged to the
+criterion that explains its stop, the others censored; a stop nothing explains (the solver gave up)
+fails every criterion (stopped_runs.py).
 """
 from __future__ import annotations
 
@@ -31,6 +32,7 @@ import numpy as np
 
 from ...constants import G
 from ...validation import ConfigError, check_real, table
+from .stopped_runs import FAILS, stop_outcomes
 
 __all__ = ["KINDS", "Criterion", "MarginSeries", "criteria_from_table", "default_criteria", "judged", "run_margins",
            "run_series", "series_of"]
@@ -39,6 +41,7 @@ KINDS = ("safety", "service", "headroom")
 # name -> (kind, unit, what the threshold is)
 QUANTITIES = {
     "contact": ("safety", "m", "skid clearance: vertical gap below it touches the guideway"),
+    "let_go": ("safety", "m", "the force model's range: a vertical gap above it lets go, the vehicle lands on its skids"),
     "lateral_clearance": ("safety", "m", "guidance clearance: lateral offset beyond it touches"),
     "levitation_margin": ("service", "1", "force reserve the magnet must keep at its current limit"),
     "ride_lateral": ("service", "m/s^2", "peak lateral acceleration at the seats"),
@@ -46,6 +49,7 @@ QUANTITIES = {
     "coil_voltage": ("headroom", "V", "coil voltage against the supply"),
     "coil_current": ("headroom", "A", "coil current against its thermal rating"),
 }
+GAP_CRITERIA = ("contact", "let_go")     # margins (c - thr) / (c0 - thr) of the vertical gap, either side
 RIDE_LATERAL = 1.5          # m/s^2: unbalanced lateral acceleration limit (REFERENCE §10, German maglev rules)
 SEAT_FRACTION = 0.4         # seats at x = -0.4, 0, +0.4 car lengths: front, centre, rear rows
 
@@ -65,7 +69,7 @@ class Criterion:
     def threshold_at(self, q: float) -> float:
         """The threshold at which this criterion's margin would be 0 where it is q now (each margin is
         affine in its threshold's effect: the P-against-threshold curve of the report)."""
-        if self.name == "contact":
+        if self.name in GAP_CRITERIA:
             return self.threshold + q * (self.params["c0"] - self.threshold)
         if self.name == "levitation_margin":
             return self.threshold + q
@@ -110,7 +114,8 @@ def _seat_forces(body: dict, time: np.ndarray, seats_x) -> np.ndarray:
 def series_of(c: Criterion, rec, ref_station: np.ndarray) -> MarginSeries:
     """The margin series of criterion ``c`` on a RunRecord (module docstring table)."""
     st = np.asarray(rec.magnets["station"], dtype=float)
-    if c.name == "contact":
+    if c.name in GAP_CRITERIA:
+        # one formula for both sides: (c - thr) / (c0 - thr) is (g_max - c) / (g_max - c0) for let_go
         gap = np.asarray(rec.gaps["vertical"], dtype=float)
         c0 = c.params["c0"]
         return _columnwise((gap - c.threshold) / (c0 - c.threshold), st)
@@ -139,28 +144,34 @@ def run_series(rec, criteria) -> dict:
     return {c.name: series_of(c, rec, ref) for c in criteria}
 
 
-def judged(series: MarginSeries, ok: bool) -> tuple:
-    """(margin, station) of a run's series: its worst; a run that is not ok fails every criterion its
-    data do not already violate (margin -inf, module docstring)."""
+def judged(series: MarginSeries, outcome) -> tuple:
+    """(margin, station) of a run's series: its worst; -inf where the run's stop FAILS the criterion
+    (``outcome``: stopped_runs.stop_outcomes'), a censored criterion keeping its worst up to the stop."""
     m, s = series.worst
-    return (-math.inf, s) if not ok and m > 0.0 else (m, s)
+    return (-math.inf, s) if outcome == FAILS and m > 0.0 else (m, s)
 
 
-def run_margins(rec, criteria, ok: bool) -> dict:
-    """{name: (margin, station)} of one run (judged)."""
-    return {k: judged(v, ok) for k, v in run_series(rec, criteria).items()}
+def run_margins(rec, criteria, ok: bool, joints=None, span: float | None = None) -> dict:
+    """{name: (margin, station)} of one run (judged; ``joints``, ``span``: the joint windows that
+    place its stop, stopped_runs.stop_outcomes)."""
+    series = run_series(rec, criteria)
+    outcome = stop_outcomes(series, criteria, ok, joints, span)
+    return {k: judged(v, outcome[k]) for k, v in series.items()}
 
 
 def default_criteria(cfg) -> list:
-    """The criteria every run can be judged by without user input: both safety criteria at the run's
-    own stop limits, the lateral ride limit when the run has a car body, the coil voltage headroom at
-    the supply voltage."""
+    """The criteria every run can be judged by without user input: the safety criteria at the run's
+    own stop limits (let_go at its stop.max_gap: the force model's range), the lateral ride limit
+    when the run has a car body, the coil voltage headroom at the supply voltage."""
     from ...settings import StopLimits
     from ..spec import DEFAULT_VOLTAGE
     from ...magnet.control import SAT_KNEE
     c0 = cfg.magnet.c0
     out = [Criterion("contact", "safety", cfg.stop.skid_clearance, "m", "stop.skid_clearance (docs/theory.md §6)",
                      params={"c0": c0}),
+           Criterion("let_go", "safety", cfg.stop.max_gap_for(c0), "m",
+                     "stop.max_gap (default 2.5 magnet.c0: the gap range of the force model, settings.StopLimits; "
+                     "past it the magnet lets go and the vehicle lands on its skids)", params={"c0": c0}),
            Criterion("lateral_clearance", "safety", StopLimits.lateral_limit, "m",
                      "the paper's 10 mm guidance clearance (settings.StopLimits; a run's own stop.lateral_limit "
                      "may be the force model's validity instead, 20 mm in paper case 2)"),
@@ -202,6 +213,11 @@ def criteria_from_table(d: dict | None, cfg, path: str = "reliability.criteria")
             if thr >= cfg.magnet.c0:
                 raise ConfigError(f"{p}.threshold", f"{thr:g} m must be below the nominal gap magnet.c0 = "
                                                     f"{cfg.magnet.c0:g} m")
+            params["c0"] = cfg.magnet.c0
+        if name == "let_go":
+            if thr <= cfg.magnet.c0:
+                raise ConfigError(f"{p}.threshold", f"{thr:g} m must be above the nominal gap magnet.c0 = "
+                                                    f"{cfg.magnet.c0:g} m (allowed range (c0, 0.1] m)")
             params["c0"] = cfg.magnet.c0
         if name == "levitation_margin":
             if "current_limit" not in t:

@@ -36,6 +36,7 @@ from __future__ import annotations
 import numpy as np
 
 from .estimate import Estimate
+from .stopped_runs import CENSORED, stop_joint
 
 __all__ = ["FAMILIES", "JOINT_CLASSES", "classed_extremes", "joint_classes", "joint_extremes", "pooled_classes",
            "window_minima"]
@@ -46,18 +47,21 @@ MIN_BLOCKS = 20
 
 
 def window_minima(margin: np.ndarray, station: np.ndarray, joints: np.ndarray, span: float,
-                  stopped: bool = False) -> np.ndarray:
-    """Per joint, the least margin of the samples within half a span of it (NaN where none). A run
-    that ``stopped`` early (not ok) fails every criterion its data do not already violate
-    (criteria.judged): the window it stopped in gets -inf where its margin is still positive."""
+                  stop=None) -> np.ndarray:
+    """Per joint, the least margin of the samples within half a span of it (NaN where none). ``stop``:
+    what the run's stop does to this criterion (stopped_runs.stop_outcomes): where it FAILS it, the
+    window it stopped in gets -inf unless its margin there is <= 0 already; where it is CENSORED, that
+    window is no sample (NaN); None: the data stand."""
     out = np.full(joints.size, np.nan)
     for j, s0 in enumerate(joints):
         m = margin[np.abs(station - s0) < span / 2]
         if m.size:
             out[j] = m.min()
-    if stopped and station.size:
-        j = int(np.argmin(np.abs(joints - station[-1])))
-        if abs(joints[j] - station[-1]) < span / 2 and not out[j] <= 0.0:
+    j = None if stop is None else stop_joint(station, joints, span)
+    if j is not None:
+        if stop == CENSORED:
+            out[j] = np.nan
+        elif not out[j] <= 0.0:
             out[j] = -np.inf
     return out
 
@@ -80,14 +84,14 @@ def _level(r, family):
 
 def _block_peaks(minima, block: int) -> np.ndarray:
     """The largest r = 1 - margin of each block of ``block`` consecutive windows that have samples (a
-    last partial block is dropped); r = +inf where a run stopped."""
+    last partial block is dropped); r = +inf where a stop failed the window (stopped_runs.py)."""
     r = 1.0 - np.asarray(minima, dtype=float)
     r = r[~np.isnan(r)]
     return r[:(r.size // block) * block].reshape(-1, block).max(axis=1)
 
 
 def _p_block(r, family) -> float:
-    """P_block = f + (1 - f) P_fit(T >= 1): f the share of blocks holding a stopped run (r = +inf),
+    """P_block = f + (1 - f) P_fit(T >= 1): f the share of blocks holding a failed stop (r = +inf),
     the tail fitted to the others."""
     stop = np.isinf(r)
     f = stop.mean()
@@ -96,7 +100,8 @@ def _p_block(r, family) -> float:
 
 class _Tail:
     """The fitted tail of one population's block peaks ``r`` with its bootstrap replicates of P_block.
-    Blocks where a run stopped early are failures counted as such, not fitted (_p_block)."""
+    Blocks where a stop nothing explains failed a window are failures counted as such, not fitted
+    (_p_block)."""
 
     def __init__(self, r, family: str, boots: int, rng):
         self.r, self.family = r, family

@@ -9,7 +9,7 @@ centre s_ref), on a grid of step ``h`` over the path padded by ``pad`` either si
 shape (guideway/defects.py) on its component, the component on the rail channels by
 guideway/irregularity.py's COMPOSITION. By superposition the outputs of u are
 y_0 + sum_i v_i(u_i) Y_i, v_i the defect value of u_i (SpecDefects.values), and the margins those of
-criteria.py for contact and lateral_clearance (the others: 1, never failing).
+criteria.py for contact, let_go and lateral_clearance (the others: 1, never failing).
 
 y_0, the outputs at u = 0: the nonlinear run of u = 0 (``base``, a RunRecord: its gaps against the
 bogie centre's station), which holds what the superposition leaves out (the random roughness, the
@@ -25,10 +25,11 @@ from scipy.stats import norm
 
 from ...guideway.defects import DEFECTS, Defect, SpanDefects
 from ...guideway.irregularity import COMPOSITION, RAIL_CHANNELS
+from .criteria import GAP_CRITERIA
 
 __all__ = ["SUPPORTED", "LinearSurrogate"]
 
-SUPPORTED = ("contact", "lateral_clearance")
+SUPPORTED = ("contact", "let_go", "lateral_clearance")
 OUTPUTS = ("magnet_vertical:*", "magnet_lateral:*")
 
 
@@ -117,16 +118,16 @@ class LinearSurrogate:
         T = np.array([self.model.levels[n][1] for n, _, _ in self.model.inputs])
         spread = np.einsum("i,ios->os", T, np.abs(self.Y))
         c = next(c for c in self.crit if c.name == name)
-        if name == "contact":
-            low = (self.base - spread)[self.vertical]
-            return float(((low - c.threshold) / (c.params["c0"] - c.threshold)).min())
+        if name in GAP_CRITERIA:
+            worst = (self.base - spread if name == "contact" else self.base + spread)[self.vertical]
+            return float(((worst - c.threshold) / (c.params["c0"] - c.threshold)).min())
         return float(1.0 - (np.abs(self.base) + spread)[~self.vertical].max() / c.threshold)
 
     def evaluate_block(self, U) -> np.ndarray:
         y = self.outputs_of(U)
         out = np.ones((y.shape[0], len(self.crit)))
         for j, c in enumerate(self.crit):
-            if c.name == "contact":
+            if c.name in GAP_CRITERIA:
                 c0 = c.params["c0"]
                 out[:, j] = ((y[:, self.vertical] - c.threshold) / (c0 - c.threshold)).min(axis=(1, 2))
             elif c.name == "lateral_clearance":

@@ -14,7 +14,8 @@ the route: they give each run its own roughness realisation too (``realisations`
 
 ``NonlinearLimitState`` runs the vehicle over ``realise(u)`` for every row of a block, all rows of
 the block at once on the Engine, and returns the margins of criteria.py; a run that raised (no file)
-fails every criterion (margin -inf).
+fails every criterion (margin -inf), a run that stopped is charged to the criterion that explains its
+stop, in the run and in its stop window alike (stopped_runs.py).
 """
 from __future__ import annotations
 
@@ -30,6 +31,7 @@ from ..draw import girder_table, group_runs, new_study, spec_overrides
 from ...store import read_run
 from .criteria import judged, run_series
 from .extremes import window_minima
+from .stopped_runs import stop_outcomes
 
 __all__ = ["NonlinearLimitState", "SpecDefects"]
 
@@ -142,13 +144,14 @@ class NonlinearLimitState:
             if status.startswith("error"):
                 continue
             series = run_series(read_run(self.runs_dir / f"{r.run_id}.h5"), self.crit)
+            joints, span = self.model.joints_passed, self.model.span
+            outcome = stop_outcomes(series, self.crit, status == "ok", joints, span)
             for j, c in enumerate(self.crit):
-                m, s = judged(series[c.name], status == "ok")
+                m, s = judged(series[c.name], outcome[c.name])
                 out[i, j] = m
                 if c.name not in self.worst or m < self.worst[c.name][0]:
                     self.worst[c.name] = (m, s, U[i].copy())
                 self.joint_minima[c.name].append(window_minima(series[c.name].margin, series[c.name].station,
-                                                               self.model.joints_passed, self.model.span,
-                                                               stopped=status != "ok"))
+                                                               joints, span, stop=outcome[c.name]))
         return out
 

@@ -58,6 +58,13 @@ def markdown(report: dict, png: str) -> str:
         lines += ["", "Worst case inside the tolerances (linear surrogate on the u = 0 run, every defect at the sign "
                   "that hurts most at each station): " + "; ".join(f"{g['case']} {g['speed_kmh']:g} km/h {n} margin "
                                                                    f"{m:.3g}" for g, n, m in worst) + "."]
+    touch = [(g, g["touch"]) for g in report["groups"] if g.get("touch")]
+    if touch:
+        lines += ["", "Touching the guideway either way (a gap closing, or a magnet letting go first: exclusive in "
+                  "a window), P per km at most P_contact + P_let_go, its upper end at most the sum of the two upper "
+                  "ends (together at least 90 %): " + "; ".join(
+                      f"{g['case']} {g['speed_kmh']:g} km/h <= {t['p_per_km_at_most']:.3g} (upper <= "
+                      f"{t['upper_at_most']:.3g})" for g, t in touch) + "."]
     lines += _class_table(report)
     lines += ["", "Least margin seen: over every run the group spent (1 nominal, 0 on the limit); how far an "
               "extrapolated estimate reaches beyond what the runs showed.", "",
