@@ -2,6 +2,7 @@
 
 Modules, one idea each:
   criteria.py          criteria by kind (safety, service, headroom): a run's time series -> margins
+  stopped_runs.py      a run that stopped early, charged to the criterion that explains its stop
   estimate.py          the Estimate result, the InputModel / LimitState protocols, blocks for OpenTURNS
   monte_carlo.py       brute force, exact binomial interval
   form.py              FORM: design point, beta, importance factors
