@@ -71,6 +71,8 @@ def test_configured_threshold_reaches_margin_and_failed_run():
     b = run_margins(record(), criteria_from_table({"contact": 0.003}, cfg()), ok=True)["contact"][0]
     assert (a, b) == pytest.approx(((0.005 - 0.002) / 0.006, (0.005 - 0.003) / 0.005))
     assert run_margins(record(), criteria_from_table({}, cfg()), ok=False)["contact"][0] == -math.inf
+    lg = run_margins(record(), criteria_from_table({"let_go": 0.015}, cfg()), ok=True)["let_go"][0]
+    assert lg == pytest.approx((0.015 - 0.011) / (0.015 - 0.008))     # by hand, the widest gap 11 mm
 
 
 @pytest.mark.parametrize("table,field", [({"contact": 0.009}, "reliability.criteria.contact.threshold"),
