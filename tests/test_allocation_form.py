@@ -198,7 +198,7 @@ def test_the_nonlinear_engine_keeps_the_design_points_of_each_evaluation(monkeyp
     from maglev_sym.acceptance.reliability import assess
     ne = NonlinearEngine({}, None, tmp_path, tmp_path, None, 1e-6, log=lambda *_: None)
     settings = SimpleNamespace(method="importance", budget=20, seed=1)
-    monkeypatch.setattr(ne, "prepare", lambda values: (tmp_path, None, settings, None))
+    monkeypatch.setattr(ne, "prepare", lambda values, speed=None, budget=None: (tmp_path, None, settings, None))
     monkeypatch.setattr(assess, "assess", lambda *a, **k: _report())
     values = {"supports.vertical": 1e-3, "joints.step": 1e-3}
     assert ne.evaluate(values) == {80.0: {"contact": 3e-7, "lateral_clearance": 2e-7}}
