@@ -180,3 +180,27 @@ def test_a_tail_that_never_reaches_the_limit_reads_zero():
     e = classed_extremes(minima, np.full(minima.size, "tangent", dtype=object), PER_KM, boots=20)
     assert math.copysign(1.0, e.p_per_km) == 1.0 and e.ci95 == (0.0, 0.0)
     assert f"{e.p_per_km:.3g}" == "0" and f"{e.extra['classes']['tangent']['p_per_km']:.3g}" == "0"
+
+
+def test_failures_observed_in_the_data_are_counted_not_fitted():
+    """A bulk far from the limit (Gumbel, P per joint 4.5e-5) and a few windows where the margin went
+    through the limit by another mechanism (r = 1.5: a loss of control, not the bulk's tail): those
+    are counted at their observed share f, the tail fitted to the others, P = f + (1 - f) P_fit.
+    Reference: the exact mixture, f set by hand plus the bulk's analytic Gumbel P; and the exact
+    binomial interval of the count (scipy.stats.binomtest, Clopper-Pearson), whose upper end the
+    estimate's 95 % upper end must reach (a percentile bootstrap of 6 counts falls short of it). A fit to every window, the observed failures included,
+    reads them as one more sample of the bulk and is far below f."""
+    from scipy.stats import binomtest
+    rng = np.random.default_rng(11)
+    r = rng.gumbel(*TANGENT, 3000)
+    r[rng.choice(3000, 6, replace=False)] = 1.5
+    e = joint_extremes(1.0 - r, PER_KM, block=1, family="gumbel", boots=100)
+    f = 6 / 3000
+    exact = f + (1 - f) * p_joint(*TANGENT)
+    assert e.p == pytest.approx(exact, rel=0.1)
+    cp = binomtest(6, 3000).proportion_ci(0.95, method="exact")
+    assert e.ci95_passage[0] <= exact and e.ci95_passage[1] >= cp.high
+    assert e.extra["observed_failures"] == 6 and e.extra["stopped_blocks"] == 0
+    import openturns as ot
+    every = ot.GumbelFactory().build(ot.Sample(r.reshape(-1, 1))).computeComplementaryCDF(1.0)
+    assert every < f / 5

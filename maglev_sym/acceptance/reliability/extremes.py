@@ -90,35 +90,76 @@ def _block_peaks(minima, block: int) -> np.ndarray:
     return r[:(r.size // block) * block].reshape(-1, block).max(axis=1)
 
 
-def _p_block(r, family) -> float:
-    """P_block = f + (1 - f) P_fit(T >= 1): f the share of blocks holding a failed stop (r = +inf),
-    the tail fitted to the others."""
+def _split(r, family) -> tuple:
+    """(P_block, failures counted, x, the fit stands) of block peaks ``r`` (docs/reliability.md §2.5):
+    P_block = s + (1 - s) x, s the share of blocks holding a stop nothing explains (r = +inf: counted,
+    not fitted); x = P_fit(T >= 1), the tail fitted to the other blocks, unless the failures observed
+    in them (r >= 1) are more than that tail allows: where P_fit lies below the exact 95 % lower bound
+    of their share f, the failures come from something the bulk's tail does not describe (a saturated
+    control's swing), and x = f, the count. On a Gaussian response's own failures the fit stands."""
     stop = np.isinf(r)
-    f = stop.mean()
-    return float(f + (1.0 - f) * _p_exceed(_level(r[~stop], family), family)) if f < 1 else 1.0
+    s = float(stop.mean())
+    if s == 1:
+        return 1.0, int(r.size), 0.0, False
+    finite = r[~stop]
+    p_fit = _p_exceed(_level(finite, family), family)
+    seen = int((finite >= 1.0).sum())
+    if seen and _clopper_pearson(seen, finite.size)[0] > p_fit:
+        return s + (1.0 - s) * seen / finite.size, int(stop.sum()) + seen, seen / finite.size, False
+    return s + (1.0 - s) * p_fit, int(stop.sum()), p_fit, True
+
+
+def _p_block(r, family) -> float:
+    return float(_split(r, family)[0])
+
+
+def _clopper_pearson(k: int, n: int) -> tuple:
+    """The exact (Clopper-Pearson) 95 % interval of a binomial share k / n."""
+    from scipy.stats import beta
+    lo = 0.0 if k == 0 else float(beta.ppf(0.025, k, n - k + 1))
+    hi = 1.0 if k == n else float(beta.ppf(0.975, k + 1, n - k))
+    return lo, hi
 
 
 class _Tail:
-    """The fitted tail of one population's block peaks ``r`` with its bootstrap replicates of P_block.
-    Blocks where a stop nothing explains failed a window are failures counted as such, not fitted
-    (_p_block)."""
+    """The fitted tail of one population's block peaks ``r`` with its bootstrap replicates of P_block
+    (_split). Where failures are counted (stops, or observed failures the fit cannot hold), the
+    percentile bootstrap of a count of a few under-covers, so the interval holds at least P_block with
+    the count's share at the ends of its exact Clopper-Pearson interval (``count_bounds``)."""
 
     def __init__(self, r, family: str, boots: int, rng):
         self.r, self.family = r, family
-        self.stopped = float(np.isinf(r).mean())
-        self.dist = _fit(_level(r[np.isfinite(r)], family), family)
+        self.finite = r[np.isfinite(r)]
+        self.dist = _fit(_level(self.finite, family), family)
         self.p = _p_block(r, family)
         self.boot = np.array([_p_block(r[rng.integers(0, r.size, r.size)], family) for _ in range(boots)])
+        _, k, x, self.fit_stands = _split(r, family)
+        self.stopped = float(np.isinf(r).mean())
+        self.count_bounds = None
+        if k:
+            lo, hi = _clopper_pearson(k, r.size)
+            x = x if self.fit_stands else 0.0          # counted: k / n is the whole of P_block
+            self.count_bounds = (lo + (1.0 - lo) * x, hi + (1.0 - hi) * x)
 
     def p_at(self, q) -> np.ndarray:
-        """P_block of the margin falling to q (r reaching 1 - q)."""
-        levels = _level(1.0 - np.asarray(q), self.family)
-        return self.stopped + (1 - self.stopped) * np.array([float(self.dist.computeComplementaryCDF(x)) for x in levels])
+        """P_block of the margin falling to q (r reaching 1 - q): the fitted tail there, or where the
+        count decides (_split) the share of blocks reaching it."""
+        q = np.atleast_1d(np.asarray(q, dtype=float))
+        if self.fit_stands:
+            x = np.array([float(self.dist.computeComplementaryCDF(v)) for v in _level(1.0 - q, self.family)])
+        else:
+            x = np.array([np.mean(self.finite >= 1.0 - v) for v in q])
+        return self.stopped + (1 - self.stopped) * x
+
+    def interval(self, lo: float, hi: float) -> tuple:
+        """The bootstrap's (lo, hi) of P_block, widened to count_bounds where blocks failed."""
+        if self.count_bounds is None:
+            return lo, hi
+        return min(lo, self.count_bounds[0]), max(hi, self.count_bounds[1])
 
     def summary(self) -> dict:
-        finite = self.r[np.isfinite(self.r)]
         return {"blocks": int(self.r.size), "fit": str(self.dist), "observed_failures": int((self.r >= 1).sum()),
-                "stopped_blocks": int(np.isinf(self.r).sum()), "max_observed": float(finite.max())}
+                "stopped_blocks": int(np.isinf(self.r).sum()), "max_observed": float(self.finite.max())}
 
 
 def _check(family, n_blocks, block, what=""):
@@ -142,7 +183,7 @@ def joint_extremes(minima, joints_per_km: float, *, block: int = 10, family: str
     r = _block_peaks(minima, block)
     _check(family, r.size, block)
     tail = _Tail(r, family, boots, np.random.default_rng(seed))
-    lo, hi = np.quantile(tail.boot, [0.025, 0.975])
+    lo, hi = tail.interval(*np.quantile(tail.boot, [0.025, 0.975]))
     q = _margin_levels(r)
     return Estimate(tail.p, (float(lo), float(hi)), block / joints_per_km, runs, f"extremes ({family})",
                     f"bootstrap ({boots} resamples, percentile)", None, {},
@@ -205,9 +246,14 @@ def classed_extremes(minima, classes, joints_per_km: float, *, block: int = 10, 
 
     p_km = float(combine(np.array([[t.p] for t in tails]))[0])
     lo, hi = np.quantile(combine(np.array([t.boot for t in tails])), [0.025, 0.975])
+    if any(t.count_bounds is not None for t in tails):   # the populations that failed at their count's ends
+        lo = min(lo, float(combine(np.array([[t.interval(t.p, t.p)[0]] for t in tails]))[0]))
+        hi = max(hi, float(combine(np.array([[t.interval(t.p, t.p)[1]] for t in tails]))[0]))
     for g, t, nc in zip(groups, tails, n):
         pj = float(per_joint(t.p))
         blo, bhi = np.quantile(per_joint(t.boot), [0.025, 0.975])
+        if t.count_bounds is not None:
+            blo, bhi = min(blo, float(per_joint(t.count_bounds[0]))), max(bhi, float(per_joint(t.count_bounds[1])))
         per_class["+".join(g)] = t.summary() | {
             "joints_per_km": float(nc), "p_joint": pj, "ci95_joint": [float(blo), float(bhi)],
             "p_per_km": float(0.0 - np.expm1(nc * np.log1p(-min(pj, 1.0))))}
