@@ -37,6 +37,7 @@ def write(d, name, extra=""):
     ("", ["--target", "2"], "--target"),
     ("roughness_realisations = 0\n", [], "reliability.roughness_realisations"),
     ("roughness_realisations = 2\n", ["--method", "extremes"], "reliability.roughness_realisations"),
+    ("", ["--method", "extremes"], "reliability.budget"),      # 10 runs over one joint: 10 windows of 200
 ])
 def test_bad_input_exits_2(spec_dir, tmp_path, capsys, extra, args, field):
     rc = main(["reliability", write(spec_dir, "bad.toml", extra), "-o", str(tmp_path / "o"), *args])
@@ -84,3 +85,20 @@ def test_the_parser_offers_exactly_the_estimators_methods():
     from maglev_sym.acceptance.reliability.settings import METHODS
     from maglev_sym.cli import reliability
     assert reliability.METHODS == METHODS
+
+
+def test_extremes_on_a_route_without_joints_is_refused_naming_the_run():
+    """A route that passes no girder joint has no window to fit: refused before any run, naming
+    run.duration (before, classed_extremes raised an IndexError after every run was spent)."""
+    from types import SimpleNamespace
+    from maglev_sym.acceptance.reliability.assess import _check_windows
+    from maglev_sym.validation import ConfigError
+    import numpy as np
+    settings = SimpleNamespace(budget=100, joints_per_block=10)
+    with pytest.raises(ConfigError) as e:
+        _check_windows(SimpleNamespace(joints_passed=np.array([])), settings, "c1 at 6 km/h")
+    assert e.value.field == "run.duration"
+    _check_windows(SimpleNamespace(joints_passed=np.array([25.0, 50.0])), settings, "c1")     # 200 windows
+    with pytest.raises(ConfigError) as e:
+        _check_windows(SimpleNamespace(joints_passed=np.array([25.0])), settings, "c1")
+    assert e.value.field == "reliability.budget" and ">= 200" in str(e.value)

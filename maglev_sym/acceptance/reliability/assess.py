@@ -31,7 +31,7 @@ from ...validation import ConfigError
 from ...toml_files import parse_toml
 from .criteria import criteria_from_table
 from .estimate import standard_normal_sample
-from .extremes import classed_extremes, joint_classes
+from .extremes import MIN_BLOCKS, classed_extremes, joint_classes
 from .linear_surrogate import SUPPORTED, LinearSurrogate
 from .methods import estimate
 from .nonlinear import NonlinearLimitState, SpecDefects
@@ -133,8 +133,25 @@ def make_plan(spec, settings, guideways=None) -> list:
         if inputs.n_inputs == 0:
             raise ConfigError("defects", f"{where}: no defect of the spec lies on the route the vehicle runs: "
                                          "nothing random to estimate")
+        if settings.method == "extremes":
+            _check_windows(inputs, settings, where)
         plan.append((g, inputs, criteria_from_table(settings.criteria, inputs.base_run.cfg)))
     return plan
+
+
+def _check_windows(inputs, settings, where: str) -> None:
+    """Per-joint extremes need MIN_BLOCKS blocks of joint windows (extremes.py): refused before any
+    run where the route passes no joint, or the budget's runs pass too few."""
+    per_run, need = len(inputs.joints_passed), MIN_BLOCKS * settings.joints_per_block
+    if per_run == 0:
+        raise ConfigError("run.duration", f"{where}: the run passes no girder joint, so per-joint extremes have "
+                                          "nothing to fit; lengthen the run (run.start, run.duration) or choose "
+                                          "another reliability.method")
+    if per_run * settings.budget < need:
+        raise ConfigError("reliability.budget", f"{where}: {settings.budget} runs of {per_run} joint(s) each give "
+                                                f"{per_run * settings.budget} windows, fewer than the {need} of "
+                                                f"{MIN_BLOCKS} blocks of {settings.joints_per_block}; allowed: "
+                                                f">= {-(-need // per_run)}")
 
 
 def assess(spec, settings, plan, out_dir, engine, log=print) -> dict:
