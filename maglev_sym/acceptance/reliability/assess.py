@@ -171,7 +171,7 @@ def assess(spec, settings, plan, out_dir, engine, log=print) -> dict:
             ext = _extremes(ls, inputs, settings)
             entries = {c.name: _entry(c, ext[c.name], settings.targets.get(c.kind), ls) for c in crit if c.failure}
         else:
-            realisations = roughness_realisations(inputs, settings)
+            realisations = roughness_realisations(inputs, settings) or [None]   # None: each run draws its own
             views = [ls] if len(realisations) == 1 else [Conditional(ls, n) for n in realisations]
             surrogates = [_surrogate(v, inputs, crit, settings, out_dir, log, None if v is ls else n)
                           for v, n in zip(views, realisations)]
@@ -189,7 +189,8 @@ def assess(spec, settings, plan, out_dir, engine, log=print) -> dict:
                                     budget=settings.budget, seed=settings.seed + r, block=settings.block,
                                     surrogate=surrogates[r][0] if c.name in surrogates[r][1] else None,
                                     columns=[j], log=log_as)
-                est = averaged(conditional, realisations, progress=progress, log=say)
+                est = (conditional(0, realisations[0]) if len(realisations) == 1 else
+                       averaged(conditional, realisations, progress=progress, log=say))
                 entries[c.name] = _entry(c, est, target, ls)
                 if isinstance(surrogates[0][0], LinearSurrogate):
                     entries[c.name]["worst_case_margin_linear"] = surrogates[0][0].worst_case(c.name)
