@@ -27,7 +27,7 @@ example: $(STAMP)
 	$(VENV)/bin/maglev-sym run studies/paper_case1.toml -o out/paper_case1_bogie.h5 --png out/paper_case1_bogie.png
 
 test: $(STAMP)
-	OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -q
+	OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -q --durations=25
 
 # the documentation site in site/, warnings as errors (mkdocs.yml: strict); the reference pages are
 # generated from the code as it builds (docs/hooks.py)
