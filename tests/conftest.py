@@ -75,6 +75,13 @@ def engine():
         yield e
 
 
+@pytest.fixture(scope="module")
+def on_cluster(engine):
+    """A command line's engine options that run it on the module's cluster (``engine``) rather than
+    on a cluster of its own: a LocalCluster costs about 4 CPU-s to start and stop."""
+    return ["--scheduler", engine.cluster.scheduler_address, "--no-progress", "-q"]
+
+
 def sigkill(proc, ready=lambda: True, timeout: float = 60.0, group: bool = False) -> str:
     """Poll ``ready()`` every 20 ms, then SIGKILL ``proc`` (with ``group``, its whole process group:
     a CLI client and its local cluster) and return what it printed on its piped stream.

@@ -3,8 +3,12 @@ small case: paper case 1 on the as-built paper spec, bogie model, 1.5 s runs (on
 per-joint extremes of 20 runs per evaluation, 2 workers, target 1e-4. The allocation is judged by the engine's
 own evaluation (allocation.json against DIR/evaluations/*/reliability.json, which assess.py wrote);
 a second call resumes from DIR/runs without computing a run; and ``maglev-sym reliability`` on the
-allocated_spec.toml with another seed (other runs) confirms every safety bound below its target."""
+allocated_spec.toml with another seed (other runs) confirms every safety bound below its target.
+The spec file's [allocation] loop settings reach the result: max_iterations = 1 and trust = 1.5 in
+place of 2 and 2 give one iteration, each tolerance within 1.5 x its start, and another accepted
+spec. Every command runs on the module's one cluster (conftest on_cluster)."""
 import json
+import math
 from pathlib import Path
 
 import pytest
@@ -21,11 +25,11 @@ SPEC = ('name = "small"\n' + CASE1_SHORT + '[realisations]\ncount = 1\n'
 
 
 @pytest.fixture(scope="module")
-def allocated(tmp_path_factory):
+def allocated(tmp_path_factory, on_cluster):
     d = tmp_path_factory.mktemp("allocate_nonlinear")
     spec_beside_case1(d, SPEC)
     out = d / "out"
-    rc = main(["allocate", str(d / "spec.toml"), "-o", str(out), "--workers", "2", "--no-progress", "-q"])
+    rc = main(["allocate", str(d / "spec.toml"), "-o", str(out), *on_cluster])
     return d, out, rc
 
 
@@ -47,21 +51,20 @@ def test_the_engine_decides_and_its_evaluation_is_what_is_reported(allocated):
     assert "Engine: nonlinear (decided by: nonlinear reliability engine)" in (out / "allocation.md").read_text()
 
 
-def test_a_second_call_resumes_without_a_new_run(allocated):
+def test_a_second_call_resumes_without_a_new_run(allocated, on_cluster):
     d, out, _ = allocated
     before = {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")}
     r0 = json.loads((out / "allocation.json").read_text())
-    assert main(["allocate", str(d / "spec.toml"), "-o", str(out), "--workers", "2", "--no-progress", "-q"]) == 0
+    assert main(["allocate", str(d / "spec.toml"), "-o", str(out), *on_cluster]) == 0
     r = json.loads((out / "allocation.json").read_text())
     assert r["runs_computed"] == 0 and r["runs"] == r0["runs"] and r["allocated"] == r0["allocated"]
     assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")} == before
 
 
-def test_reliability_on_the_allocated_spec_with_another_seed_confirms_it(allocated, capsys):
+def test_reliability_on_the_allocated_spec_with_another_seed_confirms_it(allocated, on_cluster):
     d, out, _ = allocated
     conf = d / "confirm"
-    rc = main(["reliability", str(out / "allocated_spec.toml"), "-o", str(conf), "--seed", "2", "--workers", "2",
-               "--no-progress", "-q"])
+    rc = main(["reliability", str(out / "allocated_spec.toml"), "-o", str(conf), "--seed", "2", *on_cluster])
     rep = json.loads((conf / "reliability.json").read_text())
     assert rep["seed"] == 2 and rc == 0 and rep["passed"]
     runs = {p.name for p in (conf / "runs").glob("*.h5")}
@@ -69,3 +72,26 @@ def test_reliability_on_the_allocated_spec_with_another_seed_confirms_it(allocat
     for e in rep["groups"][0]["criteria"].values():
         if e["kind"] == "safety":
             assert e["ci95"][1] <= TARGET and e["target"] == TARGET and e["runs"] == 20
+
+
+def test_the_spec_files_loop_settings_reach_the_result(allocated, on_cluster):
+    """max_iterations and trust of [allocation] (settings.loop_settings) in the spec file, against the
+    module's allocation at 2 and 2 (the reference: its own iterations). Its first iteration held
+    tolerances at the trust region's bound, so only the limit can stop the loop after one; its first
+    step doubled a tolerance, which trust = 1.5 forbids."""
+    d, out, _ = allocated
+    ref = json.loads((out / "allocation.json").read_text())
+    assert len(ref["iterations"]) == 2 and ref["iterations"][0]["held"]
+    assert max(ref["allocated"][n] / x for n, x in ref["start"].items()) == pytest.approx(2.0)
+    spec = SPEC.replace("max_iterations = 2\n", "max_iterations = 1\ntrust = 1.5\n")
+    assert spec != SPEC
+    (d / "loop.toml").write_text(spec)
+    main(["allocate", str(d / "loop.toml"), "-o", str(d / "loop"), *on_cluster])
+    r = json.loads((d / "loop" / "allocation.json").read_text())
+    assert (len(r["iterations"]), r["max_iterations"], r["trust"]) == (1, 1, 1.5) and r["iterations"][0]["held"]
+    first = r["iterations"][0]["values"]
+    ratios = [math.log(first[n] / x) for n, x in r["start"].items()]
+    assert max(map(abs, ratios)) == pytest.approx(math.log(1.5))
+    assert r["runs"] == 20 and r["status"] == 0 and r["allocated"] == pytest.approx(first, rel=1e-12)
+    assert r["allocated"] != pytest.approx(ref["allocated"], rel=1e-3)
+    assert (d / "loop" / "allocated_spec.toml").read_text() != (out / "allocated_spec.toml").read_text()
