@@ -22,12 +22,16 @@ _COMMON = {"profile": True, "alignment": True, "cross_level": False, "gauge": Fa
 _DIRECTION = {"profile": "vertical", "cross_level": "vertical", "alignment": "lateral", "gauge": "lateral"}
 
 
-def _pulse_power(shape, L: float, n: np.ndarray) -> np.ndarray:
-    """|integral_0^L shape(x / L) exp(-2 pi i n x) dx|^2 by 400-point Gauss-Legendre."""
-    x, w = np.polynomial.legendre.leggauss(400)
-    xi, w = (x + 1) / 2, w / 2 * L
+#: 400-point Gauss-Legendre on [-1, 1]: computing them costs as much as the quadrature itself
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(400)
+
+
+def _pulse_powers(L: float, n: np.ndarray, *shapes) -> list:
+    """|integral_0^L shape(x / L) exp(-2 pi i n x) dx|^2 of each shape, by Gauss-Legendre (one phase
+    matrix for all of them: it is most of the cost)."""
+    xi, w = (_GL_X + 1) / 2, _GL_W / 2 * L
     ph = np.exp(-2j * np.pi * np.outer(n, xi * L))
-    return np.abs(ph @ (w * shape(xi))) ** 2
+    return [np.abs(ph @ (w * shape(xi))) ** 2 for shape in shapes]
 
 
 def _combined(var: float, r: float, component: str) -> float:
@@ -43,10 +47,10 @@ def structure_psd(spec: AsBuiltSpec, component: str, n: np.ndarray, h: float) ->
     r = sup.pearson(getattr(spec.supports, f"correlation_{d}"))
     end = Joints.end(spec.joints.step if d == "vertical" else spec.joints.offset)
     out = _combined(sup.variance, r, component) * L**2 * np.sinc(n * L) ** 4
-    out = out + _combined(end.variance, 0.0, component) * (_pulse_power(lambda t: 1 - t, L, n)
-                                                             + _pulse_power(lambda t: t, L, n))
+    falling, rising, camber = _pulse_powers(L, n, lambda t: 1 - t, lambda t: t, lambda t: 4 * t * (1 - t))
+    out = out + _combined(end.variance, 0.0, component) * (falling + rising)
     if component == "profile":
-        out = out + spec.girder.camber_scatter.variance * _pulse_power(lambda t: 4 * t * (1 - t), L, n)
+        out = out + spec.girder.camber_scatter.variance * camber
     k = kernel(spec.transition, h)
     m = np.arange(k.size) - k.size // 2
     K = np.abs(np.exp(-2j * np.pi * np.outer(n, m * h)) @ k) ** 2
