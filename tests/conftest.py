@@ -79,7 +79,7 @@ def engine():
 def on_cluster(engine):
     """A command line's engine options that run it on the module's cluster (``engine``) rather than
     on a cluster of its own: a LocalCluster costs about 4 CPU-s to start and stop."""
-    return ["--scheduler", engine.cluster.scheduler_address, "--no-progress", "-q"]
+    return ["--scheduler", engine.cluster.scheduler_address]
 
 
 def sigkill(proc, ready=lambda: True, timeout: float = 60.0, group: bool = False) -> str:

@@ -29,7 +29,7 @@ def allocated(tmp_path_factory, on_cluster):
     d = tmp_path_factory.mktemp("allocate_nonlinear")
     spec_beside_case1(d, SPEC)
     out = d / "out"
-    rc = main(["allocate", str(d / "spec.toml"), "-o", str(out), *on_cluster])
+    rc = main(["allocate", str(d / "spec.toml"), "-o", str(out), *on_cluster, "--no-progress", "-q"])
     return d, out, rc
 
 
@@ -55,7 +55,7 @@ def test_a_second_call_resumes_without_a_new_run(allocated, on_cluster):
     d, out, _ = allocated
     before = {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")}
     r0 = json.loads((out / "allocation.json").read_text())
-    assert main(["allocate", str(d / "spec.toml"), "-o", str(out), *on_cluster]) == 0
+    assert main(["allocate", str(d / "spec.toml"), "-o", str(out), *on_cluster, "--no-progress", "-q"]) == 0
     r = json.loads((out / "allocation.json").read_text())
     assert r["runs_computed"] == 0 and r["runs"] == r0["runs"] and r["allocated"] == r0["allocated"]
     assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")} == before
@@ -64,7 +64,8 @@ def test_a_second_call_resumes_without_a_new_run(allocated, on_cluster):
 def test_reliability_on_the_allocated_spec_with_another_seed_confirms_it(allocated, on_cluster):
     d, out, _ = allocated
     conf = d / "confirm"
-    rc = main(["reliability", str(out / "allocated_spec.toml"), "-o", str(conf), "--seed", "2", *on_cluster])
+    rc = main(["reliability", str(out / "allocated_spec.toml"), "-o", str(conf), "--seed", "2", *on_cluster,
+               "--no-progress", "-q"])
     rep = json.loads((conf / "reliability.json").read_text())
     assert rep["seed"] == 2 and rc == 0 and rep["passed"]
     runs = {p.name for p in (conf / "runs").glob("*.h5")}
@@ -86,7 +87,7 @@ def test_the_spec_files_loop_settings_reach_the_result(allocated, on_cluster):
     spec = SPEC.replace("max_iterations = 2\n", "max_iterations = 1\ntrust = 1.5\n")
     assert spec != SPEC
     (d / "loop.toml").write_text(spec)
-    main(["allocate", str(d / "loop.toml"), "-o", str(d / "loop"), *on_cluster])
+    main(["allocate", str(d / "loop.toml"), "-o", str(d / "loop"), *on_cluster, "--no-progress", "-q"])
     r = json.loads((d / "loop" / "allocation.json").read_text())
     assert (len(r["iterations"]), r["max_iterations"], r["trust"]) == (1, 1, 1.5) and r["iterations"][0]["held"]
     first = r["iterations"][0]["values"]

@@ -43,10 +43,10 @@ def test_bad_input_exits_2(spec_dir, tmp_path, capsys, extra, args, field):
     assert not (tmp_path / "o").exists()
 
 
-def test_monte_carlo_report_and_resume(spec_dir, tmp_path, capsys):
+def test_monte_carlo_report_and_resume(spec_dir, tmp_path, capsys, on_cluster):
     spec = write(spec_dir, "mc.toml", "[reliability.criteria]\ncontact = 0.0045\n")
     out = tmp_path / "out"
-    rc = main(["reliability", spec, "-o", str(out), "--method", "monte-carlo", "--target", "1e-2", "--workers", "2"])
+    rc = main(["reliability", spec, "-o", str(out), "--method", "monte-carlo", "--target", "1e-2", *on_cluster])
     assert rc == 1                                  # 10 runs cannot bound P per km below 1e-2
     rep = json.loads((out / "reliability.json").read_text())
     g = rep["groups"][0]
@@ -69,7 +69,7 @@ def test_monte_carlo_report_and_resume(spec_dir, tmp_path, capsys):
     mtimes = {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")}
     capsys.readouterr()
     assert main(["reliability", spec, "-o", str(out), "--method", "monte-carlo", "--target", "1e-2",
-                 "--workers", "2"]) == 1
+                 *on_cluster]) == 1
     assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")} == mtimes
     assert json.loads((out / "reliability.json").read_text()) == rep
 

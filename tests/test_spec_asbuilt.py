@@ -203,12 +203,12 @@ def test_tolerance_search_value_is_the_spec_with_that_value(base_dir, tmp_path):
     assert searched.run_id == ref.run_id != plain.run_id
 
 
-def test_tolerance_command_on_an_asbuilt_spec(base_dir, tmp_path, capsys):
+def test_tolerance_command_on_an_asbuilt_spec(base_dir, tmp_path, capsys, on_cluster):
     (base_dir / "tol.toml").write_text(spec_text(scenarios='[scenarios]\nthermal = ["day"]\n', count=1) +
                                        '[tolerance]\nparameters = ["asbuilt.joints.step"]\nstart = 1.0\nmax = 4.0\n'
                                        'rtol = 0.5\nmax_evaluations = 2\n')
     out = tmp_path / "tol"
-    assert main(["tolerance", str(base_dir / "tol.toml"), "-o", str(out), "--workers", "1", "--no-progress"]) == 0
+    assert main(["tolerance", str(base_dir / "tol.toml"), "-o", str(out), *on_cluster, "--no-progress"]) == 0
     report = json.loads((out / "tolerance.json").read_text())
     (row,) = report["rows"]
     assert row["group"] == {"case": "c1", "scenario": "day", "run.speed_kmh": 30.0}

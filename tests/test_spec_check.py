@@ -136,14 +136,14 @@ def test_absurd_tolerances_fail(base_dir, engine, tmp_path):
     assert gov["passes"] == 0 and (gov["worst_margin"] is None or gov["worst_margin"] < 0)   # None: -inf
 
 
-def test_the_engine_decides_and_names_the_criterion_and_joint(base_dir, tmp_path, capsys):
+def test_the_engine_decides_and_names_the_criterion_and_joint(base_dir, tmp_path, capsys, on_cluster):
     """The same spec and runs (the second call resumes from the run cache): at the default target
     1e-6 check-spec exits 1, at --target 0.99 (above 10 failure-free runs' per-km bound over 100 m,
     0.975) it exits 0. The deciding criterion is the one with the largest upper / target, its joint
     the joint passed (25, 50, 75, 100 m: the 25 m grid from 0 m on the route 20-120 m) nearest to its
     least margin; check.md and check.json name both."""
     out = tmp_path / "shown"
-    argv = ["check-spec", str(base_dir / "shown.toml"), "-o", str(out), "--workers", "2", "--no-progress"]
+    argv = ["check-spec", str(base_dir / "shown.toml"), "-o", str(out), *on_cluster, "--no-progress"]
     assert main(argv) == 1
     failed = json.loads((out / "check.json").read_text())
     assert main(argv + ["--target", "0.99"]) == 0
