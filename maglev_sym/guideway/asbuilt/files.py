@@ -38,12 +38,21 @@ def write_h5(path, a: AsBuilt, attrs: dict) -> None:
             f.attrs[k] = v
 
 
+def _write_csv(path, header: str, columns) -> None:
+    """A header line and the columns' rows at 9 significant digits: np.savetxt's bytes (fmt "%.9g",
+    comma-delimited) from one formatting of the whole table, several times faster than its row
+    by row (a run over a drawn guideway writes four of these)."""
+    rows = np.column_stack(columns)
+    line = ",".join(["%.9g"] * rows.shape[1]) + "\n"
+    Path(path).write_bytes((header + "\n" + line * rows.shape[0] % tuple(rows.ravel().tolist())).encode("latin1"))
+
+
 def measured_files(stem: Path, a: AsBuilt) -> list:
     """Write the per-rail CSVs; [(path, rail, direction)]."""
     out = []
     for r, d in STRUCTURE:
         p = stem.with_name(f"{stem.name}_{r}_{d}.csv")
-        np.savetxt(p, np.column_stack([a.s, a.rail(r, d)]), delimiter=",", header="s,value", comments="", fmt="%.9g")
+        _write_csv(p, "s,value", [a.s, a.rail(r, d)])
         out.append((p, r, d))
     return out
 
@@ -57,7 +66,7 @@ def measured_table(stem: Path, a: AsBuilt, taper: float = 1.0) -> dict:
 
 def write_survey_csv(path, a: AsBuilt) -> None:
     cols = [a.s] + [a.rail(*_RAIL_OF[c]) for c in SURVEY_COLUMNS[1:]]
-    np.savetxt(path, np.column_stack(cols), delimiter=",", header=",".join(SURVEY_COLUMNS), comments="", fmt="%.9g")
+    _write_csv(path, ",".join(SURVEY_COLUMNS), cols)
 
 
 def read_survey_csv(path, field: str = "survey") -> tuple:
