@@ -159,6 +159,24 @@ def test_profiles_interface_and_measured_files(paper, tmp_path):
     assert np.allclose(f[:, 2], a.rail("right", "lateral")[200:-200:7], atol=1e-8)
 
 
+def test_drawn_csvs_are_savetxts_bytes(paper, tmp_path):
+    """files.py formats a drawn guideway's CSVs in one piece; the reference is np.savetxt with the
+    same header, delimiter and "%.9g", byte for byte (a drawn guideway, and extremes of the format)."""
+    from maglev_sym.guideway.asbuilt.files import SURVEY_COLUMNS, _write_csv, measured_files, write_survey_csv
+    a = AsBuiltModel(paper[0], 120.0).draw(3)
+    odd = [np.array([0.0, -0.0, 1e-300, 1.5e12, 2.0**-1074]), np.array([np.pi, -np.e, 1 / 3, 1e-9, -7.0])]
+    cases = [(p, "s,value", [a.s, a.rail(r, d)]) for p, r, d in measured_files(tmp_path / "g", a)]
+    write_survey_csv(tmp_path / "survey.csv", a)
+    cases.append((tmp_path / "survey.csv", ",".join(SURVEY_COLUMNS),
+                  [a.s] + [a.rail(r, d) for d, r in (("vertical", "left"), ("vertical", "right"),
+                                                     ("lateral", "left"), ("lateral", "right"))]))
+    _write_csv(tmp_path / "odd.csv", "h,x", odd)
+    cases.append((tmp_path / "odd.csv", "h,x", odd))
+    for path, header, cols in cases:
+        np.savetxt(tmp_path / "ref.csv", np.column_stack(cols), delimiter=",", header=header, comments="", fmt="%.9g")
+        assert path.read_bytes() == (tmp_path / "ref.csv").read_bytes(), path.name
+
+
 def test_schema_errors_and_double_count_warning():
     """Bad input names its field and range; a cross-level spectrum beyond the span with a support
     cross-level tolerance is flagged, naming both."""
