@@ -159,6 +159,21 @@ def test_profiles_interface_and_measured_files(paper, tmp_path):
     assert np.allclose(f[:, 2], a.rail("right", "lateral")[200:-200:7], atol=1e-8)
 
 
+def test_pulse_powers_are_the_transforms_of_the_pulses():
+    """spectra._pulse_powers (Gauss-Legendre, one phase matrix for the shapes) against scipy's
+    quad with its cosine and sine weights, |F(n)|^2 of the falling and rising ramps and the camber
+    parabola on a 25 m span, from 0.01 to 2 cycles/m."""
+    from scipy.integrate import quad
+
+    from maglev_sym.guideway.asbuilt.spectra import _pulse_powers
+    L, n = 25.0, np.geomspace(0.01, 2.0, 7)
+    shapes = (lambda t: 1 - t, lambda t: t, lambda t: 4 * t * (1 - t))
+    for shape, got in zip(shapes, _pulse_powers(L, n, *shapes)):
+        for nk, g in zip(n, got):
+            re, im = (quad(lambda x: shape(x / L), 0.0, L, weight=w, wvar=2 * np.pi * nk, epsabs=1e-15, epsrel=1e-11)[0]
+                      for w in ("cos", "sin"))
+            assert g == pytest.approx(re * re + im * im, rel=1e-9)
+
 def test_drawn_csvs_are_savetxts_bytes(paper, tmp_path):
     """files.py formats a drawn guideway's CSVs in one piece; the reference is np.savetxt with the
     same header, delimiter and "%.9g", byte for byte (a drawn guideway, and extremes of the format)."""
