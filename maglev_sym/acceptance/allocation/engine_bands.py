@@ -88,6 +88,13 @@ def warning(bands: list, margin: float) -> str | None:
               f"unchanged: the case's speeds decide it)")
 
 
+def _carried(band: dict, criterion: str) -> str:
+    """The surrogate's P_upper carried down, or "not modelled" for a criterion only the engine judges
+    (let_go: the surrogate has no gap-opening response)."""
+    p = band["p_carried_down"].get(criterion)
+    return "not modelled" if p is None else f"{p:.3g}"
+
+
 def _at(speed) -> str:
     return "uncorrected" if speed is None else f"{speed:g}"
 
@@ -113,8 +120,7 @@ def markdown(r: dict) -> list:
     for b in bands:
         s = ", ".join(f"{c} {k['scale']:.3g} ({_at(k['calibrated_at_kmh'])})" for c, k in b["scales"].items())
         f = factor.get(b["speed_kmh"])
-        L.append(f"| {b['speed_kmh']:g} | " + " | ".join(f"{b['p_upper'][c]:.3g} ({b['p_carried_down'][c]:.3g})"
-                                                         for c in names)
+        L.append(f"| {b['speed_kmh']:g} | " + " | ".join(f"{b['p_upper'][c]:.3g} ({_carried(b, c)})" for c in names)
                  + f" | {'passes' if b['passed'] else '**FAILS**'} | {'n/a' if f is None else f'{f:.3g}'} | {s} "
                    f"| {b['runs']} ({b['runs_computed']}) |")
     return L + [""]
