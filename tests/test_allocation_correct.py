@@ -124,3 +124,35 @@ def test_a_pass_held_by_the_trust_region_goes_on_to_a_cheaper_one():
     assert hist[0]["passed"] and hist[0]["held"] and len(hist) >= 2
     assert res.status == 0 and res.cost < hist[0]["cost"]
     assert max(truth.p_upper(res.values, V).values()) <= 1e-6 * (1 + 1e-9)
+
+
+def test_the_stack_up_around_the_allocation_drops_the_secant_and_keeps_p():
+    """Calibrated.at: after two updates along a uniform step (every tolerance x 1.5, where the secant
+    is one vector of equal entries, of the sign of the miss; the engine rising 1000 x faster than the
+    surrogate along it), the re-solved surrogate keeps the
+    corrected P_upper at the point (the engine's there: the reference) and has no secant; its
+    budget (result.run's) gives a tolerance the surrogate does not see a share of 0, every share
+    >= 0, and the shares sum to the part used; the secant-corrected one gives that tolerance the
+    same share as the others."""
+    from maglev_sym.acceptance.allocation.budget import budgets
+    from maglev_sym.acceptance.allocation.optimise import Allocation
+    from maglev_sym.acceptance.allocation.result import _around
+    truth = model({"a": 0.7, "b": 0.2, "c": 0.3}, {"b": 0.3, "c": 1.0})
+    prob, targets = problem_of(SUR), {"contact": 1e-6, "lateral_clearance": 1e-6}
+    first = {"a": 2e-3, "b": 2e-3, "c": 2e-3}
+    second = {n: 1.5 * x for n, x in first.items()}
+    prob.reliability.update(first, {V: truth.p_upper(first, V)}, targets)
+    # an engine that rises 1000 x faster along the step than any Gaussian does (a nonlinear vehicle)
+    prob.reliability.update(second, {V: {c: 1e3 * p for c, p in truth.p_upper(second, V).items()}}, targets)
+    cal = prob.reliability
+    w = cal.correction("contact", V).w
+    assert w and max(w.values()) == pytest.approx(min(w.values()))          # uniform: along the step
+    around = _around(prob, first)
+    for c, p in cal.p_upper(first, V).items():
+        assert math.log(around.p(first, V)[c]) == pytest.approx(math.log(p), rel=1e-6)
+    assert not any(k.w for k in around.reliability.corrections.values())
+    b = {x.criterion: x for x in budgets(around, first)}["contact"]
+    assert b.shares["c"] == pytest.approx(0.0, abs=1e-9) and min(b.shares.values()) >= 0.0
+    assert sum(b.shares.values()) == pytest.approx(b.used, rel=1e-6)
+    raw = {x.criterion: x for x in budgets(prob, first)}["contact"]
+    assert abs(raw.shares["c"]) > 0.05

@@ -125,6 +125,18 @@ class Calibrated:
             out[c] = {n: g[n] + k.w.get(n, 0.0) for n in g}
         return out
 
+    def at(self, values: dict) -> "Calibrated":
+        """The corrections re-solved at ``values`` as a scale alone: the same P_upper there (the engine's,
+        where it evaluated them), the secant term dropped. The secant corrects log P along the loop's
+        last step; as a gradient it is one vector along that step, of either sign, and in a stack-up it
+        gives every tolerance about the same share, some negative. Around ``values`` the result is a
+        Gaussian stack-up again (budget.py, curves.py)."""
+        out = Calibrated(self.surrogate, self.label)
+        for (c, v), k in self.corrections.items():
+            s = out._solve(c, values, v, self.p_upper(values, v)[c]) if k.w else k.scale
+            out.corrections[c, v] = Correction(s, {n: math.log(x) for n, x in values.items()}, {}, k.last)
+        return out
+
     def importance(self, tolerances, speed_kmh):
         """The surrogate's design points at s tol (docs/allocation.md §5: the secant term is a
         correction of log P, not of the limit state, and is not in them)."""

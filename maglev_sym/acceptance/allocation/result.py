@@ -5,6 +5,7 @@ tolerances and the speed bands."""
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 from .budget import budgets, sensitivities
 from .curves import pairs, speed_bands, tradeoff
@@ -15,6 +16,14 @@ from .problem import Problem
 def _p_table(problem: Problem, values: dict) -> list:
     return [{"criterion": c, "speed_kmh": v, "p_upper": problem.p(values, v)[c], "target": problem.targets[c]}
             for v in problem.speeds for c in problem.reliability.criteria]
+
+
+def _around(problem: Problem, values: dict) -> Problem:
+    """The problem whose reliability is a corrected surrogate re-solved at ``values`` as a scale alone
+    (calibrated.Calibrated.at): the sensitivities, the budget, the curves and the bands are of a
+    Gaussian stack-up around the allocation, with its P_upper there."""
+    rel = problem.reliability
+    return replace(problem, reliability=rel.at(values), _cache={}) if hasattr(rel, "at") else problem
 
 
 def run(problem: Problem, log=lambda *_: None, res: Allocation | None = None, engine: dict | None = None) -> dict:
@@ -35,6 +44,7 @@ def run(problem: Problem, log=lambda *_: None, res: Allocation | None = None, en
     f, c_uni = uniform_scaling(problem)
     out["uniform"] = {"factor": f, "cost": c_uni}
     if res.status == 0:
+        problem = _around(problem, res.values)
         log("allocate: sensitivities and budget")
         out["sensitivities"] = {str(v): s for v, s in sensitivities(problem, res.values, engine).items()}
         bud = budgets(problem, res.values, engine)
