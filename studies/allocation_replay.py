@@ -31,12 +31,7 @@ def _recorded(recorded: Path):
         if not (d / "reliability.json").is_file():
             raise SystemExit(f"allocation_replay: no recorded evaluation {d.name}: the loop left the record's path")
         report = json.loads((d / "reliability.json").read_text())
-        p = {}
-        for g in report["groups"]:
-            per = p.setdefault(float(g["speed_kmh"]), {})
-            for name, e in g["criteria"].items():
-                if e["kind"] == "safety":
-                    per[name] = max(per.get(name, 0.0), float(e["ci95"][1]))
+        p = nonlinear.p_upper_of(report)
         settings = tomllib.loads((d / "spec.toml").read_text())["reliability"]
         self.evaluations.append({"values": dict(values), "p_upper": {str(v): c for v, c in p.items()},
                                  "runs_computed": 0, "runs": sum(g["runs"] for g in report["groups"]),

@@ -59,6 +59,18 @@ def spec_document(doc: dict, spec, values: dict, src_dir: Path, out_dir: Path, t
     return out
 
 
+def p_upper_of(report: dict) -> dict:
+    """{speed: {safety criterion: P_upper}} of a reliability report: the largest ci95[1] of its groups
+    at that speed (module docstring)."""
+    p = {}
+    for g in report["groups"]:
+        per = p.setdefault(float(g["speed_kmh"]), {})
+        for name, e in g["criteria"].items():
+            if e["kind"] == "safety":
+                per[name] = max(per.get(name, 0.0), float(e["ci95"][1]))
+    return p
+
+
 def digest(values: dict) -> str:
     return hashlib.sha256(json.dumps({n: f"{x:.12e}" for n, x in sorted(values.items())}).encode()).hexdigest()[:16]
 
@@ -98,12 +110,7 @@ class NonlinearEngine:
         d, spec, settings, plan = self.prepare(values, speed, budget)
         report = assess(spec, settings, plan, self.out, self.engine, log=self.log)
         write_json(d / "reliability.json", report, default=float)
-        p = {}
-        for g in report["groups"]:
-            per = p.setdefault(float(g["speed_kmh"]), {})
-            for name, e in g["criteria"].items():
-                if e["kind"] == "safety":
-                    per[name] = max(per.get(name, 0.0), float(e["ci95"][1]))
+        p = p_upper_of(report)
         self.evaluations.append({"values": dict(values), "p_upper": {str(v): c for v, c in p.items()},
                                  "runs_computed": self.engine.computed - before,
                                  "runs": sum(g["runs"] for g in report["groups"]),
@@ -117,4 +124,4 @@ class NonlinearEngine:
         return next((e["design_points"] for e in self.evaluations if digest(e["values"]) == digest(values)), {})
 
 
-__all__ = ["CountingEngine", "NonlinearEngine", "spec_document"]
+__all__ = ["CountingEngine", "NonlinearEngine", "p_upper_of", "spec_document"]
