@@ -145,8 +145,11 @@ def _interrupt(argv, ready, cwd):
     """Start ``maglev-sym argv`` in its own process group, wait until ``ready()``, then SIGINT the
     whole group (what a terminal's Ctrl-C does) and return (exit status, stderr)."""
     env = dict(os.environ, PYTHONPATH=str(REPO), OPENBLAS_NUM_THREADS="1")
+    # SIGINT back to its default in the child: a test run started in the background of a shell without
+    # job control inherits SIGINT ignored, and Python then installs no KeyboardInterrupt handler
     proc = subprocess.Popen([sys.executable, "-m", "maglev_sym.cli", *argv], cwd=cwd, env=env, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     t0 = time.monotonic()
     while not ready() and proc.poll() is None and time.monotonic() - t0 < 120:
         time.sleep(0.05)
