@@ -132,8 +132,9 @@ class Calibrated:
         gives every tolerance about the same share, some negative. Around ``values`` the result is a
         Gaussian stack-up again (budget.py, curves.py)."""
         out = Calibrated(self.surrogate, self.label)
+        p = {v: self.p_upper(values, v) for v in {v for _, v in self.corrections}}
         for (c, v), k in self.corrections.items():
-            s = out._solve(c, values, v, self.p_upper(values, v)[c]) if k.w else k.scale
+            s = out._solve(c, values, v, p[v][c]) if k.w else k.scale
             out.corrections[c, v] = Correction(s, {n: math.log(x) for n, x in values.items()}, {}, k.last)
         return out
 

@@ -166,12 +166,13 @@ def assess(spec, settings, plan, out_dir, engine, log=print) -> dict:
                              log=log, bar=getattr(engine, "progress", None))
     for g, inputs, crit in plan:
         ls = NonlinearLimitState(inputs, crit, engine, out_dir / "runs", progress=progress)
+        rough = roughness_realisations(inputs, settings)
         entries = {}
         if settings.method == "extremes":
             ext = _extremes(ls, inputs, settings)
             entries = {c.name: _entry(c, ext[c.name], settings.targets.get(c.kind), ls) for c in crit if c.failure}
         else:
-            realisations = roughness_realisations(inputs, settings) or [None]   # None: each run draws its own
+            realisations = rough or [None]          # None: each run draws its own roughness
             views = [ls] if len(realisations) == 1 else [Conditional(ls, n) for n in realisations]
             surrogates = [_surrogate(v, inputs, crit, settings, out_dir, log, None if v is ls else n)
                           for v, n in zip(views, realisations)]
@@ -199,7 +200,6 @@ def assess(spec, settings, plan, out_dir, engine, log=print) -> dict:
                     for c in crit if not c.failure and c.name in ls.worst}
         geometry = _geometry(inputs, entries, ls, [c.name for c in crit if c.kind == "safety"])
         label = g.case.label if g.scenario is None else f"{g.case.label} [{g.scenario_label}]"
-        rough = roughness_realisations(inputs, settings)
         groups.append({"case": label, "scenario": g.scenario_label, "speed_kmh": g.speed, "inputs": inputs.n_inputs,
                        "roughness_realisation": None if rough is None else rough[0], "roughness_realisations": rough,
                        "input_names": [inputs.names(i) for i in range(inputs.n_inputs)],

@@ -131,9 +131,8 @@ class _Tail:
         self.r, self.family = r, family
         self.finite = r[np.isfinite(r)]
         self.dist = _fit(_level(self.finite, family), family)
-        self.p = _p_block(r, family)
+        self.p, k, x, self.fit_stands = _split(r, family)
         self.boot = np.array([_p_block(r[rng.integers(0, r.size, r.size)], family) for _ in range(boots)])
-        _, k, x, self.fit_stands = _split(r, family)
         self.stopped = float(np.isinf(r).mean())
         self.count_bounds = None
         if k:
