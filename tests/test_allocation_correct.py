@@ -135,8 +135,7 @@ def test_the_stack_up_around_the_allocation_drops_the_secant_and_keeps_p():
     >= 0, and the shares sum to the part used; the secant-corrected one gives that tolerance the
     same share as the others."""
     from maglev_sym.acceptance.allocation.budget import budgets
-    from maglev_sym.acceptance.allocation.optimise import Allocation
-    from maglev_sym.acceptance.allocation.result import _around
+    from maglev_sym.acceptance.allocation.result import around
     truth = model({"a": 0.7, "b": 0.2, "c": 0.3}, {"b": 0.3, "c": 1.0})
     prob, targets = problem_of(SUR), {"contact": 1e-6, "lateral_clearance": 1e-6}
     first = {"a": 2e-3, "b": 2e-3, "c": 2e-3}
@@ -147,11 +146,11 @@ def test_the_stack_up_around_the_allocation_drops_the_secant_and_keeps_p():
     cal = prob.reliability
     w = cal.correction("contact", V).w
     assert w and max(w.values()) == pytest.approx(min(w.values()))          # uniform: along the step
-    around = _around(prob, first)
+    local = around(prob, first)
     for c, p in cal.p_upper(first, V).items():
-        assert math.log(around.p(first, V)[c]) == pytest.approx(math.log(p), rel=1e-6)
-    assert not any(k.w for k in around.reliability.corrections.values())
-    b = {x.criterion: x for x in budgets(around, first)}["contact"]
+        assert math.log(local.p(first, V)[c]) == pytest.approx(math.log(p), rel=1e-6)
+    assert not any(k.w for k in local.reliability.corrections.values())
+    b = {x.criterion: x for x in budgets(local, first)}["contact"]
     assert b.shares["c"] == pytest.approx(0.0, abs=1e-9) and min(b.shares.values()) >= 0.0
     assert sum(b.shares.values()) == pytest.approx(b.used, rel=1e-6)
     raw = {x.criterion: x for x in budgets(prob, first)}["contact"]

@@ -84,18 +84,19 @@ def _finish(args, problem, spec, doc, out, res, info, log, t0, design_points=Non
     """Everything reported on ``problem`` at the allocation ``res`` (None: allocate on it here), written;
     its seconds counted from ``t0``, the command's start; ``design_points``: the engine's at ``res``."""
     from ..acceptance.allocation.report import figure, markdown
-    from ..acceptance.allocation.result import run as run_allocation
+    from ..acceptance.allocation.result import around, run as run_allocation
     from ..acceptance.allocation.spec_file import write_allocated_spec
     from ..acceptance.allocation.speed_survey import bands_document, survey_bands
     from ..store.files import write_json, write_text
-    r = run_allocation(problem, log, res, design_points)
+    local = around(problem, res.values) if res is not None else None   # the stack-up the bands are read on
+    r = run_allocation(problem, log, res, design_points, local)
     r.update(info)
     name = Path(args.spec).stem
     header = (f"maglev-sym allocate {args.spec} (--engine {info['engine']}): P_upper by the {r['reliability']}\n"
               f"allocated cost {r['cost']['allocated']:.4g} (start {r['cost']['start']:.4g})")
     if r["status"] == 0 and "survey" in doc:
         log("allocate: survey limits per speed band")
-        bands = survey_bands(problem, r["allocated"], doc["survey"], spec)
+        bands = survey_bands(local or problem, r["allocated"], doc["survey"], spec)
         r["survey_bands"] = [{k: b[k] for k in ("speeds_kmh", "factor", "tolerances", "survey", "clipped")}
                              for b in bands]
         write_text(out / "survey_limits_by_speed.toml", bands_document(bands, header + "\n[survey] tables per band "

@@ -18,7 +18,7 @@ def _p_table(problem: Problem, values: dict) -> list:
             for v in problem.speeds for c in problem.reliability.criteria]
 
 
-def _around(problem: Problem, values: dict) -> Problem:
+def around(problem: Problem, values: dict) -> Problem:
     """The problem whose reliability is a corrected surrogate re-solved at ``values`` as a scale alone
     (calibrated.Calibrated.at): the sensitivities, the budget, the curves and the bands are of a
     Gaussian stack-up around the allocation, with its P_upper there."""
@@ -26,9 +26,11 @@ def _around(problem: Problem, values: dict) -> Problem:
     return replace(problem, reliability=rel.at(values), _cache={}) if hasattr(rel, "at") else problem
 
 
-def run(problem: Problem, log=lambda *_: None, res: Allocation | None = None, engine: dict | None = None) -> dict:
+def run(problem: Problem, log=lambda *_: None, res: Allocation | None = None, engine: dict | None = None,
+        local: Problem | None = None) -> dict:
     """The report of ``res`` (an allocation already made, e.g. by correct.py), else of allocate(problem);
-    ``engine``: the engine's design points at ``res`` (budget.design_points)."""
+    ``engine``: the engine's design points at ``res`` (budget.design_points); ``local``: around(problem,
+    res.values) where the caller has it already."""
     t0 = time.perf_counter()
     if res is None:
         log("allocate: optimising")
@@ -44,7 +46,7 @@ def run(problem: Problem, log=lambda *_: None, res: Allocation | None = None, en
     f, c_uni = uniform_scaling(problem)
     out["uniform"] = {"factor": f, "cost": c_uni}
     if res.status == 0:
-        problem = _around(problem, res.values)
+        problem = local or around(problem, res.values)
         log("allocate: sensitivities and budget")
         out["sensitivities"] = {str(v): s for v, s in sensitivities(problem, res.values, engine).items()}
         bud = budgets(problem, res.values, engine)
@@ -60,4 +62,4 @@ def run(problem: Problem, log=lambda *_: None, res: Allocation | None = None, en
     return out
 
 
-__all__ = ["run"]
+__all__ = ["around", "run"]
